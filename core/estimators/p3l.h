@@ -1,0 +1,39 @@
+#pragma once
+// M1: closed-form pose from three model lines and their three image segments
+// (P3L, after Dhome, Richetin, Lapresté, Rives 1989). Each segment and the
+// projection centre span an interpretation plane; the model line must lie in
+// it after the pose. The rotation constraints give a polynomial of degree 8;
+// the translation then follows linearly.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/estimators/line_match.h"
+
+namespace ulysse {
+
+struct P3LProblem {
+  std::array<Vector3, 3> points;         // a point on each model line, world frame
+  std::array<Vector3, 3> directions;     // unit direction of each model line, world frame
+  std::array<Vector3, 3> plane_normals;  // unit interpretation-plane normals, camera frame
+};
+
+P3LProblem MakeP3LProblem(const Camera& camera, const std::array<LineMatch, 3>& matches);
+
+// PoseLib-style minimal solver: clears *cam_from_world, writes every real
+// solution, returns their number. Returns -1 for a degenerate configuration
+// (and says why in *degeneracy when given); no solution is written then.
+int SolveP3L(const P3LProblem& problem, std::vector<Rigid3>* cam_from_world,
+             std::string* degeneracy = nullptr);
+
+// The paper's filters on an M1 solution.
+struct P3LFilterOptions {
+  bool require_in_front = true;   // the three edges in front of the camera
+  bool require_visible = true;    // their projections intersect the image
+  bool require_overlap = true;    // each projected edge overlaps its segment
+  double min_overlap_fraction = 0.0;  // of the segment length, when overlap is required
+};
+bool PassesP3LFilters(const Camera& camera, const Rigid3& cam_from_world,
+                      const std::array<LineMatch, 3>& matches, const P3LFilterOptions& options);
+
+}  // namespace ulysse

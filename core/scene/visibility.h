@@ -1,0 +1,29 @@
+#pragma once
+// Which parts of the model's edges a camera sees at a pose.
+#include <vector>
+
+#include "core/geometry/camera.h"
+#include "core/scene/site_model.h"
+
+namespace ulysse {
+
+struct VisibilityOptions {
+  double near_plane = 0.05;     // metres in front of the camera centre
+  double image_margin_px = 0;   // clip to the image grown by this margin
+  bool cull_back_faces = true;  // an edge whose faces all face away is hidden
+  bool occlusion = true;        // hide parts behind the model's own faces
+  double min_length_px = 1.0;   // drop visible pieces shorter than this
+};
+
+// One visible piece of a model edge (an edge partly hidden may give several).
+struct VisibleEdge {
+  int edge_id = -1;
+  Vector3 P1, P2;  // world endpoints of the visible piece
+  Vector2 p1, p2;  // their ideal-pixel projections
+};
+
+std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& camera,
+                                      const Rigid3& cam_from_world,
+                                      const VisibilityOptions& options = {});
+
+}  // namespace ulysse

@@ -1,0 +1,26 @@
+include(GoogleTest)
+
+# One test executable per *_test.cc file; the folder name prefixes it.
+# Tests needing ../shared/data carry the label `external` (file name *_external_test.cc).
+function(ulysse_add_tests folder)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  foreach(src ${tests})
+    get_filename_component(stem ${src} NAME_WE)
+    set(target ${folder}_${stem})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+    target_compile_definitions(${target} PRIVATE
+      ULYSSE_DATA_DIR="${ULYSSE_DATA_DIR}"
+      ULYSSE_SHARED_DATA_DIR="${ULYSSE_SHARED_DATA_DIR}"
+      ULYSSE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    set(labels ${folder})
+    if(stem MATCHES "_external_test$")
+      list(APPEND labels external)
+    endif()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+ulysse_add_tests(core ulysse_core)
+ulysse_add_tests(sim ulysse_sim)
+ulysse_add_tests(cli ulysse_core ulysse_sim)
