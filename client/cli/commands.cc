@@ -1,43 +1,42 @@
 #include "client/cli/commands.h"
 
 #include <cstdio>
-#include <map>
+#include <vector>
 
 #include "core/base/error.h"
 
 namespace ulysse::cli {
 namespace {
-std::map<CLI::App*, CommandRunner>& Runners() {
-  static std::map<CLI::App*, CommandRunner> runners;
-  return runners;
+std::vector<CommandFactory>& Factories() {
+  static std::vector<CommandFactory> factories;
+  return factories;
+}
+std::vector<Command>& Commands() {
+  static std::vector<Command> commands;
+  return commands;
 }
 }  // namespace
 
-void AddCommand(CLI::App* sub, CommandRunner run) { Runners()[sub] = std::move(run); }
-
-// Defined in their own files.
-void RegisterDetectCommand(CLI::App& app);
+bool RegisterCommand(CommandFactory factory) {
+  Factories().push_back(std::move(factory));
+  return true;
+}
 
 void RegisterCommands(CLI::App& app) {
-  (void)app;
+  for (auto& factory : Factories()) Commands().push_back(factory(app));
 }
 
 int RunSelected(CLI::App& app) {
-  for (auto& [sub, run] : Runners()) {
-    if (sub->parsed()) {
-      try {
-        return run();
-      } catch (const ulysse::Error& e) {
-        std::fprintf(stderr, "ulysse %s: %s\n", sub->get_name().c_str(), e.what());
-        return kExitBadInput;
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "ulysse %s: %s\n", sub->get_name().c_str(), e.what());
-        return kExitBadInput;
-      }
+  for (auto& command : Commands()) {
+    if (!command.sub->parsed()) continue;
+    try {
+      return command.run();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ulysse %s: %s\n", command.sub->get_name().c_str(), e.what());
+      return kExitBadInput;
     }
   }
-  std::fprintf(stderr, "ulysse: no command given (see --help)\n");
-  (void)app;
+  std::fprintf(stderr, "ulysse: no command given (see %s --help)\n", app.get_name().c_str());
   return kExitBadInput;
 }
 

@@ -1,6 +1,12 @@
 #pragma once
-// Subcommand registry of the `ulysse` CLI. Each *_command.cc defines one
-// Register...Command and is listed in commands.cc.
+// Subcommand registry of the `ulysse` CLI. Each *_command.cc registers itself:
+//
+//   static const bool kRegistered = ulysse::cli::RegisterCommand([](CLI::App& app) {
+//     auto* sub = app.add_subcommand("detect", "...");
+//     auto opts = std::make_shared<Options>();
+//     sub->add_option(...);
+//     return ulysse::cli::Command{sub, [opts] { return RunDetect(*opts); }};
+//   });
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -8,16 +14,19 @@
 
 namespace ulysse::cli {
 
-// Exit codes: 0 success, 1 the job ran but failed (e.g. no pose), 2 bad
+// Exit codes: 0 success, 1 the job ran but failed (e.g. no pose found), 2 bad
 // argument or unreadable input (one line on stderr says which).
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;
 
-// A command adds its subcommand and options to `app` and returns the function
-// that runs it once parsing succeeded.
-using CommandRunner = std::function<int()>;
-void AddCommand(CLI::App* sub, CommandRunner run);
+struct Command {
+  CLI::App* sub = nullptr;
+  std::function<int()> run;
+};
+using CommandFactory = std::function<Command(CLI::App&)>;
+
+bool RegisterCommand(CommandFactory factory);
 
 void RegisterCommands(CLI::App& app);
 // Runs the selected subcommand; ulysse::Error and std::exception become one
