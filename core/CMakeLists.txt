@@ -19,8 +19,11 @@ ulysse_core_part(scene ulysse_core_geometry)
 ulysse_core_part(io ulysse_core_geometry ulysse_core_scene yaml-cpp opencv_core)
 ulysse_core_part(features ulysse_core_geometry opencv_core opencv_imgproc opencv_ximgproc)
 ulysse_core_part(estimators ulysse_core_geometry ulysse_core_scene Ceres::ceres)
+ulysse_core_part(viz ulysse_core_geometry ulysse_core_scene ulysse_core_features opencv_imgproc)
+ulysse_core_part(tracking ulysse_core_geometry ulysse_core_scene ulysse_core_io
+  ulysse_core_features ulysse_core_estimators yaml-cpp opencv_core opencv_imgproc)
 
 add_library(ulysse_core INTERFACE)
 target_link_libraries(ulysse_core INTERFACE
   ulysse_core_geometry ulysse_core_scene ulysse_core_io ulysse_core_features
-  ulysse_core_estimators)
+  ulysse_core_estimators ulysse_core_viz ulysse_core_tracking)

@@ -1,0 +1,85 @@
+#pragma once
+// Every threshold of the tracker, with the paper's defaults. Loaded from one
+// YAML file (docs/formats.md, "tracker config"); unknown keys are errors.
+#include <filesystem>
+#include <string>
+
+#include "core/features/detector.h"
+#include "core/estimators/line_pose.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace ulysse {
+
+enum class PredictionMode { kOdometry, kConstantVelocity, kStatic };
+
+// M3's matching conditions between a projected model edge (at the predicted
+// pose) and an image segment, and the number of candidates kept per edge.
+struct M3MatchOptions {
+  double max_distance_px = 100;          // thdD: sum of the segment endpoints' distances
+                                         // to the projected edge's support line
+  double max_angle_deg = 15;             // thdA
+  double min_length_px = 30;             // both the segment and the projected edge
+  double max_gradient_angle_deg = 45;    // vs the gradient matched at the previous step
+  double max_gradient_magnitude_ratio = 0.33;  // |m - m_prev| / m_prev
+  int candidates_per_edge = 3;           // best scores kept per model edge
+};
+
+// Largest plausible motion between two steps (paper: planar robot).
+struct MotionBounds {
+  double rx_deg = 5, ry_deg = 20, rz_deg = 5;
+  double tx_m = 1, ty_m = 0.15, tz_m = 1;
+};
+
+struct M3Options {
+  M3MatchOptions match;
+  MotionBounds bounds;
+  double lost_bounds_scale = 2.0;   // bounds are widened by this factor after LOST
+  int max_triplets = 400;           // triplets solved at most per step
+  int early_stop_votes = 12;        // stop once the peak has this many votes...
+  double early_stop_ratio = 2.0;    // ...and this many times the runner-up's
+  // Accumulator cells (planar: Ry, Tx, Tz; free: all six).
+  double bin_angle_deg = 2.0;
+  double bin_translation_m = 0.1;
+};
+
+struct M4Options {
+  double max_distance_px = 8;        // endpoint-to-line distance for a match (per endpoint, mean)
+  double max_angle_deg = 10;
+  double min_length_px = 15;
+  int iterations_per_round = 5;      // M2 iterations between re-matchings (paper: 5)
+  int max_rounds = 10;               // safety cap; normally stops when the match count is stable
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_scale_px = 2.0;
+};
+
+struct StatusThresholds {
+  int min_matches_ok = 8;            // fewer: DEGRADED
+  double max_error_ok_px = 1.5;      // higher mean error: DEGRADED
+  int min_matches_tracked = 4;       // fewer: LOST
+  double max_error_tracked_px = 4.0; // higher: LOST
+};
+
+struct TrackerConfig {
+  DetectorOptions detector;
+  PredictionMode prediction = PredictionMode::kOdometry;  // falls back to constant velocity
+                                                          // when a frame has no odometry
+  // "prediction-first": M4 straight from the prediction, M3 only when that is
+  // not consistent; "m3": always the paper's M3 then M4.
+  std::string strategy = "prediction-first";
+  M3Options m3;
+  M4Options m4;
+  StatusThresholds status;
+};
+
+// Overrides fields of *config from a YAML mapping (same keys as the file).
+// Throws ulysse::Error naming the key on unknown keys or bad values.
+void ApplyTrackerConfig(const YAML::Node& node, const std::string& where, TrackerConfig* config);
+TrackerConfig LoadTrackerConfig(const std::filesystem::path& path);
+// The full config as YAML text (every key with its value): `ulysse track
+// --print-config`, and the documentation of the defaults.
+std::string TrackerConfigToYaml(const TrackerConfig& config);
+
+}  // namespace ulysse
