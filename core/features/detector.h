@@ -19,6 +19,9 @@ struct DetectorOptions {
   std::string edge_operator = "canny";  // "canny" or "deriche"
   double canny_low = 40, canny_high = 100;
   double split_tolerance_px = 1.5;      // max distance of a chain point to its piece
+  double blur_sigma = 1.0;              // Gaussian pre-smoothing before Canny (0: none)
+  double deriche_alpha = 1.0;           // Deriche derivative filter (ximgproc GradientDeriche*)
+  double deriche_omega = 1.0;
 };
 
 class SegmentDetector {

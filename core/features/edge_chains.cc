@@ -1,0 +1,79 @@
+#include "core/features/edge_chains.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace ulysse {
+namespace {
+
+enum : uint8_t { kBackground = 0, kFree = 1, kVisited = 2, kBlocked = 3 };
+
+}  // namespace
+
+std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int min_pixels) {
+  std::vector<std::vector<cv::Point>> curves;
+  if (edges.empty() || edges.type() != CV_8UC1) return curves;
+  // One pixel of background all around: neighbour access needs no bounds checks.
+  const int w = edges.cols + 2, h = edges.rows + 2;
+  std::vector<uint8_t> state(static_cast<size_t>(w) * h, kBackground);
+  for (int y = 0; y < edges.rows; ++y) {
+    const uchar* row = edges.ptr<uchar>(y);
+    uint8_t* out = &state[static_cast<size_t>(y + 1) * w + 1];
+    for (int x = 0; x < edges.cols; ++x) out[x] = row[x] ? kFree : kBackground;
+  }
+  // Neighbours in circular order (for the crossing number) ...
+  const int ring[8] = {-w, -w + 1, 1, w + 1, w, w - 1, -1, -w - 1};
+  // ... and in walking order: 4-neighbours first, so staircases are followed
+  // pixel by pixel instead of cutting their corners and orphaning them.
+  const int walk[8] = {1, -1, w, -w, w + 1, w - 1, -w + 1, -w - 1};
+
+  std::vector<int> junctions;
+  for (int i = w; i < w * (h - 1); ++i) {
+    if (state[i] == kBackground) continue;
+    int crossings = 0;
+    for (int k = 0; k < 8; ++k) {
+      const bool a = state[i + ring[k]] != kBackground;
+      const bool b = state[i + ring[(k + 1) % 8]] != kBackground;
+      crossings += (!a && b);
+    }
+    if (crossings >= 3) junctions.push_back(i);
+  }
+  for (int i : junctions) {
+    state[i] = kBlocked;
+    for (int k = 0; k < 8; ++k)
+      if (state[i + ring[k]] != kBackground) state[i + ring[k]] = kBlocked;
+  }
+
+  auto step = [&](int from) {
+    for (int k = 0; k < 8; ++k) {
+      const int j = from + walk[k];
+      if (state[j] == kFree) return j;
+    }
+    return -1;
+  };
+  std::vector<int> forward, backward;
+  for (int start = w; start < w * (h - 1); ++start) {
+    if (state[start] != kFree) continue;
+    state[start] = kVisited;
+    forward.assign(1, start);
+    for (int j = step(start); j >= 0; j = step(j)) {
+      state[j] = kVisited;
+      forward.push_back(j);
+    }
+    backward.clear();
+    for (int j = step(start); j >= 0; j = step(j)) {
+      state[j] = kVisited;
+      backward.push_back(j);
+    }
+    if (static_cast<int>(forward.size() + backward.size()) < min_pixels) continue;
+    std::vector<cv::Point> curve;
+    curve.reserve(forward.size() + backward.size());
+    for (auto it = backward.rbegin(); it != backward.rend(); ++it)
+      curve.emplace_back(*it % w - 1, *it / w - 1);
+    for (int j : forward) curve.emplace_back(j % w - 1, j / w - 1);
+    curves.push_back(std::move(curve));
+  }
+  return curves;
+}
+
+}  // namespace ulysse

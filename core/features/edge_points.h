@@ -1,0 +1,26 @@
+#pragma once
+// Edge points of the chain detector: Canny (L2 gradient) or Deriche gradients,
+// both followed by non-maximum suppression and hysteresis (cv::Canny on the
+// given derivatives), plus sub-pixel localisation of each edge pixel.
+#include <opencv2/core.hpp>
+
+#include "core/features/detector.h"
+#include "core/geometry/rigid3.h"
+
+namespace ulysse {
+
+struct EdgePoints {
+  cv::Mat edges;   // CV_8UC1, 255 on edge pixels
+  cv::Mat dx, dy;  // CV_16SC1 derivatives, 3x3 Sobel units (a step of h gives 4h)
+};
+
+// `gray` is a non-empty CV_8UC1 of at least 3x3. Returns false for an unknown
+// options.edge_operator.
+bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePoints* out);
+
+// Sub-pixel position of the edge pixel (x, y): parabola through the gradient
+// magnitudes across the edge (quantised gradient direction), offset clamped to
+// half a pixel. Pixel centres are integer coordinates.
+Vector2 SubpixelEdgePoint(const EdgePoints& points, int x, int y);
+
+}  // namespace ulysse
