@@ -43,6 +43,7 @@ struct Sequence {
   Vector3 up = Vector3::UnitY();
   std::optional<Rigid3> initial_world_from_cam;
   std::vector<Correspondence> initial_correspondences;
+  std::vector<std::string> warnings;  // "file:line: ..." for what was read but ignored
 };
 
 // Each throws ulysse::Error ("file:line: what was expected") on bad input.
@@ -51,7 +52,10 @@ Camera LoadCamera(const std::filesystem::path& path);  // OpenCV YAML or ROS cam
 void SaveCamera(const Camera& camera, const std::filesystem::path& path);  // OpenCV YAML
 std::vector<StampedPose> ReadTum(const std::filesystem::path& path);
 void WriteTum(const std::vector<StampedPose>& poses, const std::filesystem::path& path);
-std::vector<FrameRef> ReadFrameList(const std::filesystem::path& path);
+// Paths in the list are relative to `base_directory` (empty: the list's own
+// directory); every image must exist.
+std::vector<FrameRef> ReadFrameList(const std::filesystem::path& path,
+                                    const std::filesystem::path& base_directory = {});
 std::vector<Correspondence> ReadCorrespondences(const std::filesystem::path& path);
 void WriteCorrespondences(const std::vector<Correspondence>& correspondences,
                           const std::filesystem::path& path);
