@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/features/detector.h"
 #include "core/features/segment.h"
 #include "core/geometry/attitude.h"
 #include "core/geometry/camera.h"
@@ -71,6 +72,7 @@ struct StepResult {
 // session after a restart.
 struct LocalizerState {
   bool initialized = false;
+  bool reset_pending = false;           // the next step is "init": M4 from world_from_cam
   Rigid3 world_from_cam;
   TrackStatus status = TrackStatus::kOk;
   std::vector<MatchedEdge> matched;     // of the last step, for M3's candidates and gradients
@@ -84,6 +86,11 @@ class Localizer {
  public:
   Localizer(std::shared_ptr<const SiteModel> model, Camera camera, TrackerConfig config,
             MotionSpec motion);
+
+  // An unknown detector name or an invalid camera does not throw here: every
+  // Step then returns LOST with the reason (use Check() to fail early).
+  // Empty when the localizer can run; otherwise what is wrong.
+  std::optional<std::string> Check() const;
 
   // Sets the pose of the next frame (initial pose, or an operator's reset). The
   // next Step runs M4 from it without prediction and without M3.
@@ -106,6 +113,8 @@ class Localizer {
   TrackerConfig config_;
   MotionSpec motion_;
   LocalizerState state_;
+  std::shared_ptr<const SegmentDetector> detector_;  // null when the config names none known
+  std::string detector_error_;
 };
 
 }  // namespace ulysse

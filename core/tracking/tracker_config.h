@@ -38,17 +38,28 @@ struct M3Options {
   MotionBounds bounds;
   double lost_bounds_scale = 2.0;   // bounds are widened by this factor after LOST
   int max_triplets = 400;           // triplets solved at most per step
+  int max_edges = 16;               // edges (by best candidate score) that form triplets
   int early_stop_votes = 12;        // stop once the peak has this many votes...
   double early_stop_ratio = 2.0;    // ...and this many times the runner-up's
   // Accumulator cells (planar: Ry, Tx, Tz; free: all six).
   double bin_angle_deg = 2.0;
   double bin_translation_m = 0.1;
+  // Scale awareness for small scenes: when > 0, the translation bin is
+  // min(bin_translation_m, this fraction of the median depth of the visible
+  // model) so that a 0.2 m object 0.5 m away gets cells of 15 mm, not 10 cm.
+  double bin_translation_depth_fraction = 0.03;
 };
 
 struct M4Options {
   double max_distance_px = 8;        // endpoint-to-line distance for a match (per endpoint, mean)
   double max_angle_deg = 10;
   double min_length_px = 15;
+  double min_overlap_fraction = 0.2;  // of the shorter of segment and projected edge
+  // Coarse-to-fine: the first round accepts distances up to this many times
+  // max_distance_px, each round shrinks the threshold until it reaches it.
+  double coarse_distance_scale = 3.0;
+  bool check_gradient = true;        // gradient similar to the previous step's match (M3's test)
+  bool planar = true;                // planar M2 when the motion is planar (not on init)
   int iterations_per_round = 5;      // M2 iterations between re-matchings (paper: 5)
   int max_rounds = 10;               // safety cap; normally stops when the match count is stable
   RobustLoss loss = RobustLoss::kHuber;
@@ -56,7 +67,8 @@ struct M4Options {
 };
 
 struct StatusThresholds {
-  int min_matches_ok = 8;            // fewer: DEGRADED
+  int min_matches_ok = 8;            // fewer: DEGRADED...
+  double min_matched_fraction_ok = 0.75;  // ...unless this fraction of the visible edges matched
   double max_error_ok_px = 1.5;      // higher mean error: DEGRADED
   int min_matches_tracked = 4;       // fewer: LOST
   double max_error_tracked_px = 4.0; // higher: LOST

@@ -1,0 +1,107 @@
+#include "core/tracking/m4_matching.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/tracking/m3_matching.h"
+
+namespace ulysse {
+
+std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
+                             const std::vector<Segment>& segments,
+                             const std::map<int, Segment>& previous, const M4MatchOptions& o) {
+  std::vector<M4Match> pairs;
+  for (const VisibleEdge& v : visible) {
+    const double edge_length = (v.p2 - v.p1).norm();
+    if (edge_length < 1e-6) continue;
+    const auto prev = previous.find(v.edge_id);
+    for (size_t i = 0; i < segments.size(); ++i) {
+      const Segment& s = segments[i];
+      const double seg_length = (s.p2 - s.p1).norm();
+      if (seg_length < o.min_length_px) continue;
+      const double distance =
+          0.5 * (PointLineDistance(s.p1, v.p1, v.p2) + PointLineDistance(s.p2, v.p1, v.p2));
+      if (!(distance <= o.max_distance_px)) continue;
+      const double angle = LineAngleDeg(v.p1, v.p2, s.p1, s.p2);
+      if (!(angle <= o.max_angle_deg)) continue;
+      const double overlap =
+          CoveredLength(v.p1, v.p2, s.p1, s.p2) / std::min(edge_length, seg_length);
+      if (!(overlap >= o.min_overlap_fraction) || overlap <= 0) continue;
+      if (o.check_gradient && prev != previous.end() &&
+          !SimilarGradient(s, prev->second, o.max_gradient_angle_deg,
+                           o.max_gradient_magnitude_ratio)) {
+        continue;
+      }
+      M4Match m;
+      m.edge_id = v.edge_id;
+      m.segment_index = static_cast<int>(i);
+      m.cost = distance / o.max_distance_px + angle / o.max_angle_deg +
+               (1.0 - std::min(1.0, overlap));
+      m.match.edge_id = v.edge_id;
+      m.match.P1 = v.P1;
+      m.match.P2 = v.P2;
+      m.match.s1 = s.p1;
+      m.match.s2 = s.p2;
+      pairs.push_back(m);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(),
+            [](const M4Match& a, const M4Match& b) { return a.cost < b.cost; });
+  std::set<int> used_edges, used_segments;
+  std::vector<M4Match> out;
+  for (const M4Match& m : pairs) {
+    if (used_edges.count(m.edge_id) || used_segments.count(m.segment_index)) continue;
+    used_edges.insert(m.edge_id);
+    used_segments.insert(m.segment_index);
+    out.push_back(m);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const M4Match& a, const M4Match& b) { return a.edge_id < b.edge_id; });
+  return out;
+}
+
+M4LoopResult RunM4Loop(const Rigid3& initial, const M4MatchFunction& match,
+                       const M4SolveFunction& solve, const M4LoopOptions& o) {
+  M4LoopResult r;
+  r.cam_from_world = initial;
+  double threshold = o.max_distance_px * std::max(1.0, o.coarse_distance_scale);
+  int previous_count = -1;
+  double previous_threshold = -1;
+  for (int round = 0; round < o.max_rounds; ++round) {
+    std::vector<M4Match> matches = match(r.cam_from_world, threshold);
+    const int count = static_cast<int>(matches.size());
+    r.counts.push_back(count);
+    r.thresholds.push_back(threshold);
+    r.rounds = round + 1;
+    if (count < o.min_matches) {
+      r.ok = false;
+      r.message = std::to_string(count) + " matched edges at " +
+                  std::to_string(static_cast<int>(std::lround(threshold))) + " px (need " +
+                  std::to_string(o.min_matches) + ")";
+      // Keep the last solved state: matches of the previous round if any.
+      return r;
+    }
+    const bool fine = threshold <= o.max_distance_px;
+    const bool stable = fine && previous_threshold <= o.max_distance_px &&
+                        previous_threshold > 0 && count == previous_count;
+    const bool last = stable || round + 1 == o.max_rounds;
+    r.summary = solve(matches, r.cam_from_world, last);
+    if (r.summary.cam_from_world.IsFinite()) r.cam_from_world = r.summary.cam_from_world;
+    r.matches = std::move(matches);
+    if (stable) {
+      r.ok = true;
+      r.message = "match count stable at " + std::to_string(count);
+      return r;
+    }
+    previous_count = count;
+    previous_threshold = threshold;
+    threshold = std::max(o.max_distance_px, 0.5 * threshold);
+  }
+  r.ok = true;
+  r.message = "stopped after " + std::to_string(o.max_rounds) + " rounds, count " +
+              std::to_string(r.counts.back());
+  return r;
+}
+
+}  // namespace ulysse

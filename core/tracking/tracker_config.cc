@@ -1,0 +1,294 @@
+#include "core/tracking/tracker_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "core/base/error.h"
+#include "core/io/yaml_util.h"
+
+namespace ulysse {
+namespace {
+
+// One leaf key of the config: its dotted path, a reader and a writer. The
+// list below is the single source of the YAML schema, so that loading,
+// unknown-key checks and --print-config never disagree.
+struct Field {
+  std::string key;
+  std::function<void(const std::string& file, const YAML::Node& node, TrackerConfig* c)> read;
+  std::function<std::string(const TrackerConfig& c)> write;
+};
+
+using io::FormatDouble;
+
+// Helpers building fields from member accessors.
+Field Dbl(std::string key, std::function<double&(TrackerConfig&)> get, double min_value,
+          bool strict_min) {
+  Field f;
+  f.key = key;
+  f.read = [key, get, min_value, strict_min](const std::string& file, const YAML::Node& node,
+                                             TrackerConfig* c) {
+    const double v = io::ReadDouble(file, node, key);
+    if (!std::isfinite(v) || (strict_min ? v <= min_value : v < min_value)) {
+      throw io::ErrorAtNode(file, node,
+                            "'" + key + "' must be " + (strict_min ? "> " : ">= ") +
+                                FormatDouble(min_value) + ", got '" + node.Scalar() + "'");
+    }
+    get(*c) = v;
+  };
+  f.write = [get](const TrackerConfig& c) {
+    return FormatDouble(get(const_cast<TrackerConfig&>(c)));
+  };
+  return f;
+}
+
+Field Int(std::string key, std::function<int&(TrackerConfig&)> get, int min_value) {
+  Field f;
+  f.key = key;
+  f.read = [key, get, min_value](const std::string& file, const YAML::Node& node,
+                                 TrackerConfig* c) {
+    const int v = io::ReadInt(file, node, key);
+    if (v < min_value) {
+      throw io::ErrorAtNode(file, node,
+                            "'" + key + "' must be >= " + std::to_string(min_value) + ", got " +
+                                std::to_string(v));
+    }
+    get(*c) = v;
+  };
+  f.write = [get](const TrackerConfig& c) {
+    return std::to_string(get(const_cast<TrackerConfig&>(c)));
+  };
+  return f;
+}
+
+Field Bool(std::string key, std::function<bool&(TrackerConfig&)> get) {
+  Field f;
+  f.key = key;
+  f.read = [key, get](const std::string& file, const YAML::Node& node, TrackerConfig* c) {
+    const std::string s = io::ReadString(file, node, key);
+    if (s == "true" || s == "yes" || s == "on") {
+      get(*c) = true;
+    } else if (s == "false" || s == "no" || s == "off") {
+      get(*c) = false;
+    } else {
+      throw io::ErrorAtNode(file, node, "'" + key + "' must be true or false, got '" + s + "'");
+    }
+  };
+  f.write = [get](const TrackerConfig& c) {
+    return std::string(get(const_cast<TrackerConfig&>(c)) ? "true" : "false");
+  };
+  return f;
+}
+
+Field Str(std::string key, std::function<std::string&(TrackerConfig&)> get,
+          std::vector<std::string> allowed) {
+  Field f;
+  f.key = key;
+  f.read = [key, get, allowed](const std::string& file, const YAML::Node& node,
+                               TrackerConfig* c) {
+    const std::string s = io::ReadString(file, node, key);
+    if (!allowed.empty()) {
+      bool ok = false;
+      std::string list;
+      for (const auto& a : allowed) {
+        ok = ok || a == s;
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      if (!ok) {
+        throw io::ErrorAtNode(file, node,
+                              "'" + key + "' must be one of " + list + ", got '" + s + "'");
+      }
+    }
+    get(*c) = s;
+  };
+  f.write = [get](const TrackerConfig& c) { return get(const_cast<TrackerConfig&>(c)); };
+  return f;
+}
+
+template <class E>
+Field Enum(std::string key, std::function<E&(TrackerConfig&)> get,
+           std::vector<std::pair<std::string, E>> names) {
+  Field f;
+  f.key = key;
+  f.read = [key, get, names](const std::string& file, const YAML::Node& node, TrackerConfig* c) {
+    const std::string s = io::ReadString(file, node, key);
+    std::string list;
+    for (const auto& [name, value] : names) {
+      if (name == s) {
+        get(*c) = value;
+        return;
+      }
+      list += (list.empty() ? "" : ", ") + name;
+    }
+    throw io::ErrorAtNode(file, node, "'" + key + "' must be one of " + list + ", got '" + s + "'");
+  };
+  f.write = [get, names](const TrackerConfig& c) {
+    const E v = get(const_cast<TrackerConfig&>(c));
+    for (const auto& [name, value] : names) {
+      if (value == v) return name;
+    }
+    return std::string("?");
+  };
+  return f;
+}
+
+#define ULYSSE_REF(type, expr) [](TrackerConfig& c) -> type& { return c.expr; }
+
+const std::vector<Field>& Fields() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> f;
+    // detector
+    f.push_back(Str("detector.name", ULYSSE_REF(std::string, detector.name), {}));
+    f.push_back(Dbl("detector.min_length_px", ULYSSE_REF(double, detector.min_length_px), 0, false));
+    f.push_back(Str("detector.edge_operator", ULYSSE_REF(std::string, detector.edge_operator),
+                    {"canny", "deriche"}));
+    f.push_back(Dbl("detector.canny_low", ULYSSE_REF(double, detector.canny_low), 0, false));
+    f.push_back(Dbl("detector.canny_high", ULYSSE_REF(double, detector.canny_high), 0, false));
+    f.push_back(Dbl("detector.split_tolerance_px",
+                    ULYSSE_REF(double, detector.split_tolerance_px), 0, true));
+    // top level
+    f.push_back(Enum<PredictionMode>("prediction", ULYSSE_REF(PredictionMode, prediction),
+                                     {{"odometry", PredictionMode::kOdometry},
+                                      {"constant_velocity", PredictionMode::kConstantVelocity},
+                                      {"static", PredictionMode::kStatic}}));
+    f.push_back(Str("strategy", ULYSSE_REF(std::string, strategy), {"prediction-first", "m3"}));
+    // m3.match
+    f.push_back(Dbl("m3.match.max_distance_px", ULYSSE_REF(double, m3.match.max_distance_px), 0, true));
+    f.push_back(Dbl("m3.match.max_angle_deg", ULYSSE_REF(double, m3.match.max_angle_deg), 0, true));
+    f.push_back(Dbl("m3.match.min_length_px", ULYSSE_REF(double, m3.match.min_length_px), 0, false));
+    f.push_back(Dbl("m3.match.max_gradient_angle_deg",
+                    ULYSSE_REF(double, m3.match.max_gradient_angle_deg), 0, true));
+    f.push_back(Dbl("m3.match.max_gradient_magnitude_ratio",
+                    ULYSSE_REF(double, m3.match.max_gradient_magnitude_ratio), 0, true));
+    f.push_back(Int("m3.match.candidates_per_edge", ULYSSE_REF(int, m3.match.candidates_per_edge), 1));
+    // m3.bounds
+    f.push_back(Dbl("m3.bounds.rx_deg", ULYSSE_REF(double, m3.bounds.rx_deg), 0, true));
+    f.push_back(Dbl("m3.bounds.ry_deg", ULYSSE_REF(double, m3.bounds.ry_deg), 0, true));
+    f.push_back(Dbl("m3.bounds.rz_deg", ULYSSE_REF(double, m3.bounds.rz_deg), 0, true));
+    f.push_back(Dbl("m3.bounds.tx_m", ULYSSE_REF(double, m3.bounds.tx_m), 0, true));
+    f.push_back(Dbl("m3.bounds.ty_m", ULYSSE_REF(double, m3.bounds.ty_m), 0, true));
+    f.push_back(Dbl("m3.bounds.tz_m", ULYSSE_REF(double, m3.bounds.tz_m), 0, true));
+    // m3
+    f.push_back(Dbl("m3.lost_bounds_scale", ULYSSE_REF(double, m3.lost_bounds_scale), 1, false));
+    f.push_back(Int("m3.max_triplets", ULYSSE_REF(int, m3.max_triplets), 1));
+    f.push_back(Int("m3.max_edges", ULYSSE_REF(int, m3.max_edges), 3));
+    f.push_back(Int("m3.early_stop_votes", ULYSSE_REF(int, m3.early_stop_votes), 1));
+    f.push_back(Dbl("m3.early_stop_ratio", ULYSSE_REF(double, m3.early_stop_ratio), 1, false));
+    f.push_back(Dbl("m3.bin_angle_deg", ULYSSE_REF(double, m3.bin_angle_deg), 0, true));
+    f.push_back(Dbl("m3.bin_translation_m", ULYSSE_REF(double, m3.bin_translation_m), 0, true));
+    f.push_back(Dbl("m3.bin_translation_depth_fraction",
+                    ULYSSE_REF(double, m3.bin_translation_depth_fraction), 0, false));
+    // m4
+    f.push_back(Dbl("m4.max_distance_px", ULYSSE_REF(double, m4.max_distance_px), 0, true));
+    f.push_back(Dbl("m4.max_angle_deg", ULYSSE_REF(double, m4.max_angle_deg), 0, true));
+    f.push_back(Dbl("m4.min_length_px", ULYSSE_REF(double, m4.min_length_px), 0, false));
+    f.push_back(Dbl("m4.min_overlap_fraction", ULYSSE_REF(double, m4.min_overlap_fraction), 0, false));
+    f.push_back(Dbl("m4.coarse_distance_scale", ULYSSE_REF(double, m4.coarse_distance_scale), 1, false));
+    f.push_back(Bool("m4.check_gradient", ULYSSE_REF(bool, m4.check_gradient)));
+    f.push_back(Bool("m4.planar", ULYSSE_REF(bool, m4.planar)));
+    f.push_back(Int("m4.iterations_per_round", ULYSSE_REF(int, m4.iterations_per_round), 1));
+    f.push_back(Int("m4.max_rounds", ULYSSE_REF(int, m4.max_rounds), 1));
+    f.push_back(Enum<RobustLoss>("m4.loss", ULYSSE_REF(RobustLoss, m4.loss),
+                                 {{"none", RobustLoss::kNone},
+                                  {"huber", RobustLoss::kHuber},
+                                  {"cauchy", RobustLoss::kCauchy}}));
+    f.push_back(Dbl("m4.loss_scale_px", ULYSSE_REF(double, m4.loss_scale_px), 0, true));
+    // status
+    f.push_back(Int("status.min_matches_ok", ULYSSE_REF(int, status.min_matches_ok), 0));
+    f.push_back(Dbl("status.min_matched_fraction_ok",
+                    ULYSSE_REF(double, status.min_matched_fraction_ok), 0, false));
+    f.push_back(Dbl("status.max_error_ok_px", ULYSSE_REF(double, status.max_error_ok_px), 0, true));
+    f.push_back(Int("status.min_matches_tracked", ULYSSE_REF(int, status.min_matches_tracked), 3));
+    f.push_back(Dbl("status.max_error_tracked_px",
+                    ULYSSE_REF(double, status.max_error_tracked_px), 0, true));
+    return f;
+  }();
+  return fields;
+}
+
+#undef ULYSSE_REF
+
+void ApplyMap(const YAML::Node& node, const std::string& prefix, const std::string& where,
+              const std::map<std::string, const Field*>& by_key, TrackerConfig* config) {
+  if (!node.IsMap()) {
+    throw io::ErrorAtNode(where, node,
+                          prefix.empty() ? std::string("tracker config must be a map")
+                                         : "'" + prefix + "' must be a map");
+  }
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    const auto it = by_key.find(path);
+    if (it != by_key.end()) {
+      it->second->read(where, kv.second, config);
+      continue;
+    }
+    // A group ("m3", "m3.match", ...) when some field starts with path + ".".
+    const auto group = by_key.lower_bound(path + ".");
+    if (group != by_key.end() && group->first.rfind(path + ".", 0) == 0) {
+      ApplyMap(kv.second, path, where, by_key, config);
+      continue;
+    }
+    throw io::ErrorAtNode(where, kv.first, "unknown key '" + path + "' in tracker config");
+  }
+}
+
+}  // namespace
+
+void ApplyTrackerConfig(const YAML::Node& node, const std::string& where, TrackerConfig* config) {
+  if (!node.IsDefined() || node.IsNull()) return;  // an empty file keeps the defaults
+  std::map<std::string, const Field*> by_key;
+  for (const Field& f : Fields()) by_key[f.key] = &f;
+  TrackerConfig updated = *config;
+  ApplyMap(node, "", where, by_key, &updated);
+  if (updated.m4.loss_scale_px <= 0) throw Error(where + ": m4.loss_scale_px must be > 0");
+  if (updated.status.max_error_tracked_px < updated.status.max_error_ok_px) {
+    throw io::ErrorAtNode(where, node,
+                          "status.max_error_tracked_px must be >= status.max_error_ok_px");
+  }
+  if (updated.status.min_matches_tracked > updated.status.min_matches_ok) {
+    throw io::ErrorAtNode(where, node,
+                          "status.min_matches_tracked must be <= status.min_matches_ok");
+  }
+  *config = updated;
+}
+
+TrackerConfig LoadTrackerConfig(const std::filesystem::path& path) {
+  const YAML::Node root = io::LoadYamlFile(path);
+  TrackerConfig config;
+  ApplyTrackerConfig(root, path.string(), &config);
+  return config;
+}
+
+std::string TrackerConfigToYaml(const TrackerConfig& config) {
+  // Fields are listed group by group, so a change of prefix opens a group.
+  std::ostringstream out;
+  out << "# ulysse tracker config (every key; values are the ones in force)\n";
+  std::vector<std::string> open;  // the groups currently open
+  for (const Field& f : Fields()) {
+    std::vector<std::string> parts;
+    std::string::size_type start = 0, dot;
+    while ((dot = f.key.find('.', start)) != std::string::npos) {
+      parts.push_back(f.key.substr(start, dot - start));
+      start = dot + 1;
+    }
+    const std::string leaf = f.key.substr(start);
+    size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common]) {
+      ++common;
+    }
+    open.resize(common);
+    for (size_t i = common; i < parts.size(); ++i) {
+      out << std::string(2 * i, ' ') << parts[i] << ":\n";
+      open.push_back(parts[i]);
+    }
+    out << std::string(2 * parts.size(), ' ') << leaf << ": " << f.write(config) << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace ulysse
