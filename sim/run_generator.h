@@ -1,0 +1,67 @@
+#pragma once
+// Synthetic runs: a robot driving a site's path, rendered frames, ground truth,
+// odometry that underestimates the motion (scaled by a factor, as the paper's
+// odometry did) plus noise, and the first frame's manual correspondences,
+// written in the sequence format (core/io/sequence.h, docs/formats.md).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/io/sequence.h"
+#include "sim/site.h"
+
+namespace ulysse::sim {
+
+struct RunOptions {
+  int frames = 30;                  // poses on the path (the paper's experiment had 5)
+  double step_m = 0;                // metres per frame; 0 = the site's
+  double odometry_scale = 0.75;     // odometry relative motion = scale * true (translation and yaw)
+  double odometry_noise_m = 0.005;  // per step, std-dev on each floor axis
+  double odometry_noise_deg = 0.1;  // per step, std-dev of the yaw
+  double drop_fraction = 0;         // of frames after the first left out of frames.txt
+  double clutter_density = 1.0;     // scales the site's clutter regions (0 = none)
+  std::uint64_t seed = 1;           // everything random in the run
+  // Overrides of the site's defaults (unset = the site's / RenderOptions').
+  std::optional<double> noise_sigma;     // gray levels
+  std::optional<double> blur_sigma_px;
+  std::optional<double> light_factor;
+  std::optional<double> camera_height_m;
+  std::optional<double> tilt_deg;
+  std::optional<std::array<double, 5>> distortion;
+  int initial_correspondences = 8;  // wanted in init.yaml
+  double initial_noise_px = 0.5;
+  bool write_initial_pose = true;   // also write initial_pose (the true first pose)
+};
+
+struct RunSummary {
+  std::filesystem::path directory;
+  int frames = 0;          // poses generated (odometry has them all)
+  int frames_written = 0;  // images in frames.txt (and ground-truth poses)
+  int frames_dropped = 0;
+  int model_vertices = 0, model_edges = 0, model_faces = 0;
+  int scene_faces = 0;     // rendered, clutter included
+  int clutter_boxes = 0;
+  int initial_correspondences = 0;
+  double visible_edges_mean = 0;  // model edges with a visible piece, per written frame
+  int visible_edges_min = 0, visible_edges_max = 0;
+  double render_ms_mean = 0;      // per written frame, rendering only
+  std::string Brief() const;
+};
+
+// Writes the run into `out_dir` (created; existing files of the same names
+// are replaced): sequence.yaml, camera.yaml, model.cao (flattened),
+// frames/NNNN.png (N = pose index + 1, so a dropped frame leaves a gap),
+// frames.txt, groundtruth.txt (written frames), odometry.txt (every pose, in
+// the odometry's own frame), init.yaml, simulation.yaml (the options used).
+// Throws ulysse::Error on bad options or unwritable output.
+RunSummary GenerateRun(const Site& site, const RunOptions& options, const std::filesystem::path& out_dir);
+
+// The odometry of a true base trajectory: relative motions scaled and noised,
+// integrated from `odom_from_base0`. Exposed for tests.
+std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double scale, double noise_m,
+                                     double noise_deg, const Rigid3& odom_from_base0, std::uint64_t seed);
+
+}  // namespace ulysse::sim
