@@ -107,6 +107,19 @@ TEST_F(CameraIoTest, ReadsRosCameraInfo) {
   EXPECT_EQ(c.distortion, (std::array<double, 5>{0.05, -0.01, 0.0005, 0.0002, 0}));
 }
 
+TEST_F(CameraIoTest, ReadsFlowStyleRosAsInTheDocs) {
+  const Camera c = LoadCamera(Write("flow.yaml",
+      "image_width: 1280\nimage_height: 720\ncamera_name: front\n"
+      "camera_matrix: {rows: 3, cols: 3, data: [900.5, 0, 640.25, 0, 901, 360.75, 0, 0, 1]}\n"
+      "distortion_model: plumb_bob\n"
+      "distortion_coefficients: {rows: 1, cols: 5, data: [0.05, -0.01, 0.0005, 0.0002, 0]}\n"
+      "rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
+      "projection_matrix: {rows: 3, cols: 4, data: [900.5, 0, 640.25, 0, 0, 901, 360.75, 0, 0, 0, 1, 0]}\n"));
+  EXPECT_EQ(c.fx, 900.5);
+  EXPECT_EQ(c.cy, 360.75);
+  EXPECT_EQ(c.distortion[0], 0.05);
+}
+
 TEST_F(CameraIoTest, SaveRoundTripsThroughOwnReaderAndOpenCv) {
   Camera c;
   c.width = 752;

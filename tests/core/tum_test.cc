@@ -106,7 +106,7 @@ TEST_F(TumTest, MalformedLinesSayFileLineAndWhat) {
               HasSubstr(Where(2) + "expected a finite number in field 3, got 'nan'"));
   EXPECT_THAT(ReadError("1 0 0 0 0 0 0 1e999\n"), HasSubstr(Where(1) + "expected a finite number in field 8"));
   EXPECT_THAT(ReadError("1 0 0 0 0 0 0 0\n"), HasSubstr(Where(1) + "quaternion (qx qy qz qw) has zero norm"));
-  EXPECT_THAT(ReadError("1 0 0 0 0 0 0 1x\n"), HasSubstr(Where(1) + "got '1x'"));
+  EXPECT_THAT(ReadError("1 0 0 0 0 0 0 1x\n"), HasSubstr(Where(1) + "expected a finite number in field 8, got '1x'"));
   EXPECT_THROW(ReadTum(dir_ / "absent.txt"), Error);
 }
 
