@@ -28,8 +28,24 @@ set(ULYSSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(ULYSSE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(ULYSSE_SHARED_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data)
 
+if(ULYSSE_BUILD_SERVER)
+  # Debian 12: gRPC ships a CMake config (which itself finds Protobuf through
+  # CMake's FindProtobuf module); prometheus-cpp too; SQLite via FindSQLite3.
+  include(GNUInstallDirs)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(SQLite3 REQUIRED)
+  find_package(prometheus-cpp CONFIG REQUIRED)
+  find_package(Threads REQUIRED)
+endif()
+option(ULYSSE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
 add_subdirectory(core)
 add_subdirectory(sim)
+if(ULYSSE_BUILD_SERVER)
+  add_subdirectory(proto)
+  add_subdirectory(server)
+endif()
 add_subdirectory(client)
 
 if(ULYSSE_BUILD_TESTS)
@@ -40,4 +56,20 @@ endif()
 if(ULYSSE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(ULYSSE_BUILD_SERVER)
+  # find_package(ulysse) + ulysse::client for other projects.
+  include(CMakePackageConfigHelpers)
+  install(EXPORT ulysseTargets NAMESPACE ulysse:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulysse)
+  configure_package_config_file(cmake/ulysseConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/ulysseConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulysse)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ulysseConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ulysseConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/ulysseConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulysse)
+endif()
+if(ULYSSE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,0 +1,337 @@
+#include "server/convert.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "core/base/error.h"
+
+namespace ulysse::server {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+bool Fail(std::string* error, const std::string& field, const std::string& message) {
+  if (error) *error = field + ": " + message;
+  return false;
+}
+
+bool Finite(double v, const std::string& field, std::string* error) {
+  if (std::isfinite(v)) return true;
+  return Fail(error, field, "must be a finite number, got " + Num(v));
+}
+
+}  // namespace
+
+bool ValidateId(const std::string& id, const std::string& field, std::string* error) {
+  if (id.empty()) return Fail(error, field, "is required");
+  if (id.size() > 64) return Fail(error, field, "longer than 64 characters");
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-';
+    if (!ok) return Fail(error, field, "may only hold letters, digits, '.', '_' and '-'");
+  }
+  return true;
+}
+
+bool ToVector3(const v1::Vec3& v, const std::string& field, Vector3* out, std::string* error) {
+  if (!Finite(v.x(), field + ".x", error) || !Finite(v.y(), field + ".y", error) ||
+      !Finite(v.z(), field + ".z", error)) {
+    return false;
+  }
+  *out = Vector3(v.x(), v.y(), v.z());
+  return true;
+}
+
+bool ToRigid3(const v1::Pose& pose, const std::string& field, Rigid3* out, std::string* error) {
+  const v1::Quaternion& q = pose.rotation();
+  for (auto [v, name] : {std::pair{q.x(), "x"}, {q.y(), "y"}, {q.z(), "z"}, {q.w(), "w"}}) {
+    if (!Finite(v, field + ".rotation." + name, error)) return false;
+  }
+  const double norm = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
+  if (!(norm > 1e-9)) {
+    return Fail(error, field + ".rotation", "quaternion must not be zero (x y z w; identity is 0 0 0 1)");
+  }
+  Vector3 t;
+  if (!ToVector3(pose.translation(), field + ".translation", &t, error)) return false;
+  *out = Rigid3(Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()), t);
+  return true;
+}
+
+void FromRigid3(const Rigid3& pose, v1::Pose* out) {
+  auto* q = out->mutable_rotation();
+  q->set_x(pose.rotation.x());
+  q->set_y(pose.rotation.y());
+  q->set_z(pose.rotation.z());
+  q->set_w(pose.rotation.w());
+  auto* t = out->mutable_translation();
+  t->set_x(pose.translation.x());
+  t->set_y(pose.translation.y());
+  t->set_z(pose.translation.z());
+}
+
+bool ToCamera(const v1::Camera& c, const std::string& field, Camera* out, std::string* error) {
+  Camera camera;
+  camera.width = c.width();
+  camera.height = c.height();
+  for (auto [v, name] : {std::pair{c.fx(), "fx"}, {c.fy(), "fy"}, {c.cx(), "cx"}, {c.cy(), "cy"}}) {
+    if (!Finite(v, field + "." + name, error)) return false;
+  }
+  camera.fx = c.fx();
+  camera.fy = c.fy();
+  camera.cx = c.cx();
+  camera.cy = c.cy();
+  if (c.distortion_size() != 0 && c.distortion_size() != 5) {
+    return Fail(error, field + ".distortion",
+                "needs 0 or 5 values (k1 k2 p1 p2 k3), got " + std::to_string(c.distortion_size()));
+  }
+  for (int i = 0; i < c.distortion_size(); ++i) {
+    if (!Finite(c.distortion(i), field + ".distortion[" + std::to_string(i) + "]", error)) return false;
+    camera.distortion[i] = c.distortion(i);
+  }
+  if (auto problem = camera.Validate()) return Fail(error, field, *problem);
+  *out = camera;
+  return true;
+}
+
+void FromCamera(const Camera& camera, v1::Camera* out) {
+  out->set_width(camera.width);
+  out->set_height(camera.height);
+  out->set_fx(camera.fx);
+  out->set_fy(camera.fy);
+  out->set_cx(camera.cx);
+  out->set_cy(camera.cy);
+  out->clear_distortion();
+  if (camera.HasDistortion()) {
+    for (double d : camera.distortion) out->add_distortion(d);
+  }
+}
+
+bool ToMotion(const v1::Motion& m, const std::string& field, MotionSpec* out, std::string* error) {
+  MotionSpec spec;
+  switch (m.model()) {
+    case v1::MOTION_MODEL_UNSPECIFIED:
+    case v1::MOTION_MODEL_PLANAR: spec.model = MotionModel::kPlanar; break;
+    case v1::MOTION_MODEL_FREE: spec.model = MotionModel::kFree; break;
+    default: return Fail(error, field + ".model", "unknown motion model " + std::to_string(m.model()));
+  }
+  if (m.has_up()) {
+    Vector3 up;
+    if (!ToVector3(m.up(), field + ".up", &up, error)) return false;
+    if (!(up.norm() > 1e-9)) return Fail(error, field + ".up", "must not be the zero vector");
+    spec.up = up.normalized();
+  }
+  if (m.has_robot_from_cam() &&
+      !ToRigid3(m.robot_from_cam(), field + ".robot_from_cam", &spec.robot_from_cam, error)) {
+    return false;
+  }
+  *out = spec;
+  return true;
+}
+
+bool ToCorrespondences(const v1::Correspondences& c, const std::string& field,
+                       std::vector<Correspondence>* out, std::string* error) {
+  if (c.items_size() < 3) {
+    return Fail(error, field, "needs at least 3 correspondences, got " + std::to_string(c.items_size()));
+  }
+  std::vector<Correspondence> result;
+  for (int i = 0; i < c.items_size(); ++i) {
+    const auto& item = c.items(i);
+    const std::string f = field + ".items[" + std::to_string(i) + "]";
+    if (item.point_i() < 0 || item.point_j() < 0) return Fail(error, f, "point indices must be >= 0");
+    if (item.point_i() == item.point_j()) return Fail(error, f, "point_i and point_j must differ");
+    for (auto [v, name] : {std::pair{item.s1().x(), "s1.x"}, {item.s1().y(), "s1.y"},
+                           {item.s2().x(), "s2.x"}, {item.s2().y(), "s2.y"}}) {
+      if (!Finite(v, f + "." + name, error)) return false;
+    }
+    Correspondence r;
+    r.point_i = item.point_i();
+    r.point_j = item.point_j();
+    r.s1 = Vector2(item.s1().x(), item.s1().y());
+    r.s2 = Vector2(item.s2().x(), item.s2().y());
+    if ((r.s1 - r.s2).norm() < 1e-6) return Fail(error, f, "segment endpoints s1 and s2 coincide");
+    result.push_back(r);
+  }
+  *out = std::move(result);
+  return true;
+}
+
+void FromCorrespondences(const std::vector<Correspondence>& c, v1::Correspondences* out) {
+  out->clear_items();
+  for (const Correspondence& r : c) {
+    auto* item = out->add_items();
+    item->set_point_i(r.point_i);
+    item->set_point_j(r.point_j);
+    item->mutable_s1()->set_x(r.s1.x());
+    item->mutable_s1()->set_y(r.s1.y());
+    item->mutable_s2()->set_x(r.s2.x());
+    item->mutable_s2()->set_y(r.s2.y());
+  }
+}
+
+bool ToOdometry(const v1::Frame& frame, Odometry* out, std::string* error) {
+  *out = Odometry::None();
+  if (!frame.has_odometry()) return true;
+  Rigid3 pose;
+  switch (frame.odometry().motion_case()) {
+    case v1::Odometry::kAbsolute:
+      if (!ToRigid3(frame.odometry().absolute(), "frame.odometry.absolute", &pose, error)) return false;
+      *out = Odometry::Absolute(pose);
+      return true;
+    case v1::Odometry::kRelative:
+      if (!ToRigid3(frame.odometry().relative(), "frame.odometry.relative", &pose, error)) return false;
+      *out = Odometry::Relative(pose);
+      return true;
+    case v1::Odometry::MOTION_NOT_SET: return true;
+  }
+  return true;
+}
+
+bool ToTrackerConfig(const std::string& yaml, const std::string& field, TrackerConfig* out,
+                     std::string* error) {
+  TrackerConfig config;
+  if (!yaml.empty()) {
+    try {
+      const YAML::Node node = YAML::Load(yaml);
+      if (node.IsDefined() && !node.IsNull()) {
+        if (!node.IsMap()) return Fail(error, field, "must be a YAML mapping of tracker config keys");
+        ApplyTrackerConfig(node, field, &config);
+      }
+    } catch (const YAML::Exception& e) {
+      return Fail(error, field, std::string("is not valid YAML: ") + e.what());
+    } catch (const std::exception& e) {
+      // ApplyTrackerConfig's message already starts with `field`.
+      if (error) *error = e.what();
+      return false;
+    }
+  }
+  *out = config;
+  return true;
+}
+
+v1::TrackStatus FromTrackStatus(TrackStatus status) {
+  switch (status) {
+    case TrackStatus::kOk: return v1::TRACK_STATUS_OK;
+    case TrackStatus::kDegraded: return v1::TRACK_STATUS_DEGRADED;
+    case TrackStatus::kLost: return v1::TRACK_STATUS_LOST;
+  }
+  return v1::TRACK_STATUS_UNSPECIFIED;
+}
+
+TrackStatus ToTrackStatus(v1::TrackStatus status) {
+  switch (status) {
+    case v1::TRACK_STATUS_OK: return TrackStatus::kOk;
+    case v1::TRACK_STATUS_DEGRADED: return TrackStatus::kDegraded;
+    default: return TrackStatus::kLost;
+  }
+}
+
+void FromStepResult(const StepResult& r, v1::Localization* out) {
+  out->set_status(FromTrackStatus(r.status));
+  out->set_reason(r.reason);
+  FromRigid3(r.world_from_cam, out->mutable_world_from_cam());
+  auto* a = out->mutable_attitude();
+  a->set_rx_deg(r.attitude.rx_deg);
+  a->set_ry_deg(r.attitude.ry_deg);
+  a->set_rz_deg(r.attitude.rz_deg);
+  a->set_tx(r.attitude.tx);
+  a->set_ty(r.attitude.ty);
+  a->set_tz(r.attitude.tz);
+  out->clear_covariance();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) out->add_covariance(r.covariance(i, j));
+  }
+  out->clear_matched();
+  for (const MatchedEdge& m : r.matched) {
+    auto* e = out->add_matched();
+    e->set_edge_id(m.edge_id);
+    e->set_point_i(m.point_i);
+    e->set_point_j(m.point_j);
+    e->mutable_s1()->set_x(m.segment.p1.x());
+    e->mutable_s1()->set_y(m.segment.p1.y());
+    e->mutable_s2()->set_x(m.segment.p2.x());
+    e->mutable_s2()->set_y(m.segment.p2.y());
+    e->set_residual_px(m.residual_px);
+    e->set_gradient_angle(m.segment.gradient_angle);
+    e->set_gradient_magnitude(m.segment.gradient_magnitude);
+  }
+  out->set_mean_error_px(r.mean_error_px);
+  auto* c = out->mutable_counts();
+  c->set_segments(r.segments);
+  c->set_visible_edges(r.visible_edges);
+  c->set_matched_edges(static_cast<int>(r.matched.size()));
+  c->set_m3_candidates(r.m3_candidates);
+  c->set_m3_triplets(r.m3_triplets);
+  c->set_m3_solutions(r.m3_solutions);
+  c->set_accumulator_peak(r.accumulator_peak);
+  c->set_m4_rounds(r.m4_rounds);
+  auto* t = out->mutable_times();
+  t->set_detect_ms(r.times.detect_ms);
+  t->set_m3_ms(r.times.m3_ms);
+  t->set_m4_ms(r.times.m4_ms);
+  t->set_track_ms(r.times.total_ms);
+  out->set_path(r.path);
+}
+
+void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) {
+  out->Clear();
+  out->set_initialized(s.initialized);
+  FromRigid3(s.world_from_cam, out->mutable_world_from_cam());
+  out->set_status(FromTrackStatus(s.status));
+  for (const MatchedEdge& m : s.matched) {
+    auto* e = out->add_matched();
+    e->set_edge_id(m.edge_id);
+    e->set_point_i(m.point_i);
+    e->set_point_j(m.point_j);
+    e->mutable_p1()->set_x(m.segment.p1.x());
+    e->mutable_p1()->set_y(m.segment.p1.y());
+    e->mutable_p2()->set_x(m.segment.p2.x());
+    e->mutable_p2()->set_y(m.segment.p2.y());
+    e->set_gradient_angle(m.segment.gradient_angle);
+    e->set_gradient_magnitude(m.segment.gradient_magnitude);
+    e->set_residual_px(m.residual_px);
+  }
+  if (s.last_odom_from_robot) FromRigid3(*s.last_odom_from_robot, out->mutable_last_odom_from_robot());
+  FromRigid3(s.last_motion, out->mutable_last_motion());
+  out->set_consecutive_lost(s.consecutive_lost);
+  out->set_steps(s.steps);
+}
+
+bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, std::string* error) {
+  LocalizerState state;
+  state.initialized = s.initialized();
+  if (!ToRigid3(s.world_from_cam(), "state.world_from_cam", &state.world_from_cam, error)) return false;
+  state.status = ToTrackStatus(s.status());
+  for (int i = 0; i < s.matched_size(); ++i) {
+    const auto& e = s.matched(i);
+    MatchedEdge m;
+    m.edge_id = e.edge_id();
+    m.point_i = e.point_i();
+    m.point_j = e.point_j();
+    m.segment.p1 = Vector2(e.p1().x(), e.p1().y());
+    m.segment.p2 = Vector2(e.p2().x(), e.p2().y());
+    UpdateGeometry(&m.segment);
+    m.segment.gradient_angle = e.gradient_angle();
+    m.segment.gradient_magnitude = e.gradient_magnitude();
+    m.residual_px = e.residual_px();
+    state.matched.push_back(m);
+  }
+  if (s.has_last_odom_from_robot()) {
+    Rigid3 odom;
+    if (!ToRigid3(s.last_odom_from_robot(), "state.last_odom_from_robot", &odom, error)) return false;
+    state.last_odom_from_robot = odom;
+  }
+  if (!ToRigid3(s.last_motion(), "state.last_motion", &state.last_motion, error)) return false;
+  state.consecutive_lost = s.consecutive_lost();
+  state.steps = s.steps();
+  *out = std::move(state);
+  return true;
+}
+
+}  // namespace ulysse::server

@@ -1,0 +1,117 @@
+#include "server/server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/base/error.h"
+#include "server/log.h"
+
+namespace ulysse::server {
+namespace {
+
+std::string ReadFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(what + ": cannot read '" + path + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+Server::Server(ServerConfig config) : config_(std::move(config)) {}
+
+Server::~Server() { Shutdown(); }
+
+void Server::Start() {
+  std::error_code ec;
+  std::filesystem::create_directories(config_.data_dir, ec);
+  if (ec) throw Error("--data-dir: cannot create '" + config_.data_dir + "': " + ec.message());
+  if (!config_.tokens_file.empty()) auth_ = Authenticator::FromFile(config_.tokens_file);
+
+  SqliteOptions sqlite;
+  sqlite.synchronous_full = config_.sync_full;
+  sqlite.history_size = config_.history_size;
+  storage_ = std::make_unique<SqliteStorage>(std::filesystem::path(config_.data_dir) / "ulysse.db", sqlite);
+  pool_ = std::make_unique<WorkerPool>(config_.EffectiveWorkers(), config_.max_queued_tasks);
+  ServiceOptions options;
+  options.max_sessions = config_.max_sessions;
+  options.max_model_bytes = config_.max_model_bytes;
+  options.history_size = config_.history_size;
+  options.image.max_width = config_.max_image_width;
+  options.image.max_height = config_.max_image_height;
+  service_ = std::make_unique<SessionService>(storage_.get(), &metrics_, options);
+  grpc_service_ = std::make_unique<GrpcService>(service_.get(), pool_.get(), &auth_, &metrics_,
+                                                config_.max_pending_per_stream);
+
+  std::shared_ptr<grpc::ServerCredentials> creds;
+  if (!config_.tls_cert.empty()) {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back(
+        {ReadFile(config_.tls_key, "--tls-key"), ReadFile(config_.tls_cert, "--tls-cert")});
+    if (!config_.tls_client_ca.empty()) {
+      ssl.pem_root_certs = ReadFile(config_.tls_client_ca, "--tls-client-ca");
+      ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+    }
+    creds = grpc::SslServerCredentials(ssl);
+  } else {
+    creds = grpc::InsecureServerCredentials();
+  }
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config_.listen_address, creds, &port_);
+  builder.RegisterService(grpc_service_.get());
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config_.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(config_.max_message_bytes));
+  server_ = builder.BuildAndStart();
+  if (!server_ || port_ == 0) throw Error("--listen-address: cannot listen on '" + config_.listen_address + "'");
+  server_->GetHealthCheckService()->SetServingStatus(true);
+  server_->GetHealthCheckService()->SetServingStatus("ulysse.v1.Localizer", true);
+
+  if (!config_.metrics_address.empty()) {
+    try {
+      metrics_.Expose(config_.metrics_address);
+    } catch (const std::exception& e) {
+      throw Error("--metrics-address: cannot serve on '" + config_.metrics_address + "': " + e.what());
+    }
+  }
+  const std::string host = config_.listen_address.substr(0, config_.listen_address.rfind(':'));
+  LogInfo("listening", {{"address", host + ":" + std::to_string(port_)},
+                        {"port", port_},
+                        {"workers", config_.EffectiveWorkers()},
+                        {"tls", !config_.tls_cert.empty()},
+                        {"auth", auth_.enabled()},
+                        {"data_dir", config_.data_dir},
+                        {"metrics", config_.metrics_address}});
+}
+
+void Server::Shutdown() {
+  std::lock_guard lock(shutdown_mutex_);
+  if (stopped_ || !server_) return;
+  stopped_ = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  LogInfo("shutdown_started", {{"open_streams", grpc_service_->OpenStreams()}, {"queued", pool_->Queued()}});
+  server_->GetHealthCheckService()->SetServingStatus(false);
+  grpc_service_->StartDraining();
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<int64_t>(config_.shutdown_grace_s * 1000));
+  // Waits for every call to end (streams end once their in-flight frames are
+  // answered); past the deadline the remaining calls are cancelled.
+  server_->Shutdown(deadline);
+  pool_->Shutdown();
+  const StorageStats stats = storage_->Stats();
+  storage_.reset();  // the committer writes what is queued, then closes
+  LogInfo("shutdown_done",
+          {{"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+           {"commits", stats.commits},
+           {"transactions", stats.transactions}});
+}
+
+}  // namespace ulysse::server

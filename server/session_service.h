@@ -1,0 +1,111 @@
+#pragma once
+// The service's logic without gRPC transport: models, sessions and frames
+// over a Storage. Every method is thread-safe; the gRPC layer calls them from
+// worker threads (never from gRPC callbacks) and submits the frames of one
+// session in order. Validation failures return INVALID_ARGUMENT/NOT_FOUND
+// naming the field and change nothing.
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+
+#include <grpcpp/support/status.h>
+#include <opencv2/core.hpp>
+
+#include "core/scene/site_model.h"
+#include "core/tracking/localizer.h"
+#include "server/image_decode.h"
+#include "server/metrics.h"
+#include "server/storage.h"
+#include "ulysse/internal/state.pb.h"
+#include "ulysse/v1/localizer.pb.h"
+
+namespace ulysse::server {
+
+struct ServiceOptions {
+  int max_sessions = 10000;
+  int64_t max_model_bytes = 64 << 20;
+  int history_size = 64;  // results answerable to a resent frame (memory and store)
+  ImageLimits image;
+};
+
+// When a frame arrived and when a worker took it, for the stage times.
+struct FrameTiming {
+  double receive_unix_s = 0;
+  std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+};
+
+class SessionService {
+ public:
+  using FrameDone = std::function<void(const grpc::Status&, const v1::Localization&)>;
+
+  SessionService(Storage* storage, Metrics* metrics, ServiceOptions options);
+
+  grpc::Status UploadModel(const v1::UploadModelRequest& request, v1::Model* model);
+  grpc::Status GetModel(const v1::GetModelRequest& request, v1::Model* model);
+  grpc::Status CreateSession(const v1::CreateSessionRequest& request, v1::Session* session);
+  grpc::Status GetSession(const v1::GetSessionRequest& request, v1::Session* session);
+  grpc::Status ListSessions(const v1::ListSessionsRequest& request, v1::ListSessionsResponse* response);
+  grpc::Status DeleteSession(const v1::DeleteSessionRequest& request);
+  grpc::Status ResetPose(const v1::ResetPoseRequest& request, v1::Session* session);
+  grpc::Status GetOverlay(const v1::GetOverlayRequest& request, v1::Overlay* overlay);
+
+  // Processes one frame on the calling thread and calls `done` once its
+  // result is durable (on the store's thread), or at once when refused or
+  // replayed from the store. Frames of one session must arrive in order.
+  void ProcessFrame(const v1::Frame& frame, const FrameTiming& timing, FrameDone done);
+  // Blocking form (tests, LocalizeFrame).
+  grpc::Status ProcessFrameSync(const v1::Frame& frame, v1::Localization* result);
+
+  int ActiveSessions() const;
+
+ private:
+  struct Runtime {
+    std::mutex mutex;
+    bool deleted = false;
+    internal::SessionRecord record;  // session meta + state of the last acknowledged frame
+    std::shared_ptr<const SiteModel> model;
+    Camera camera;
+    TrackerConfig config;
+    MotionSpec motion;
+    std::unique_ptr<Localizer> localizer;
+    // Recent results (also those whose commit is still pending), newest last.
+    std::map<int64_t, std::shared_ptr<const v1::Localization>> recent;
+    cv::Mat last_image;  // for GetOverlay; memory only
+    int64_t last_image_sequence = -1;
+  };
+
+  grpc::Status LoadModel(const std::string& model_id, const std::string& field,
+                         std::shared_ptr<const SiteModel>* model);
+  // The session's runtime, loaded from the store when not in memory.
+  grpc::Status GetRuntime(const std::string& session_id, const std::string& field,
+                          std::shared_ptr<Runtime>* runtime);
+  // The initial pose from a pose or correspondences; fills initial_method/error.
+  grpc::Status InitialPose(const Runtime& rt, const v1::Pose* pose, const v1::Correspondences* corr,
+                           const std::string& field, Rigid3* world_from_cam, v1::Session* session);
+  void FillSession(const Runtime& rt, bool with_last, v1::Session* out) const;
+  std::string RecordBlob(const Runtime& rt) const;
+  void PublishSessionCount();
+
+  Storage* storage_;
+  Metrics* metrics_;
+  ServiceOptions options_;
+
+  mutable std::mutex mutex_;  // guards the maps below
+  std::unordered_map<std::string, std::shared_ptr<Runtime>> sessions_;
+  std::unordered_map<std::string, std::shared_ptr<const SiteModel>> models_;
+  std::mutex load_mutex_;     // one loader at a time (restores after a restart)
+};
+
+// SHA-256 of the canonical model content ("sha256:<hex>").
+std::string ModelId(const v1::UploadModelRequest& request, v1::ModelFormat format);
+
+// Parses uploaded model files; false with *error naming the field.
+bool ParseModel(const v1::UploadModelRequest& request, v1::ModelFormat format, SiteModel* model,
+                std::string* error);
+
+}  // namespace ulysse::server

@@ -1,0 +1,68 @@
+#pragma once
+// The embedded store: one SQLite file in WAL mode. Frame commits are grouped:
+// a committer thread writes every commit queued meanwhile in one transaction
+// and wakes their callers once it is durable.
+#include <sqlite3.h>
+
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "server/storage.h"
+
+namespace ulysse::server {
+
+struct SqliteOptions {
+  // FULL: a commit survives power loss (fsync of the WAL). NORMAL: survives
+  // a process crash (kill -9), not a power loss; cheaper.
+  bool synchronous_full = true;
+  int history_size = 64;        // results kept per session
+  int max_group = 256;          // frame commits per transaction at most
+};
+
+class SqliteStorage final : public Storage {
+ public:
+  // Opens or creates the database; throws ulysse::Error naming the file.
+  SqliteStorage(const std::filesystem::path& file, const SqliteOptions& options = {});
+  ~SqliteStorage() override;
+  SqliteStorage(const SqliteStorage&) = delete;
+  SqliteStorage& operator=(const SqliteStorage&) = delete;
+
+  bool PutModel(const ModelRecord& model) override;
+  std::optional<ModelRecord> GetModel(const std::string& model_id) override;
+  bool CreateSession(const SessionRow& session) override;
+  std::optional<SessionRow> GetSession(const std::string& session_id) override;
+  std::vector<SessionRow> ListSessions(const std::string& after_id, int limit) override;
+  int64_t CountSessions() override;
+  bool DeleteSession(const std::string& session_id) override;
+  bool UpdateSession(const SessionRow& session) override;
+  void CommitFrameAsync(FrameCommit commit, CommitDone done) override;
+  std::optional<std::string> GetResult(const std::string& session_id, int64_t sequence) override;
+  std::vector<std::pair<int64_t, std::string>> RecentResults(const std::string& session_id,
+                                                             int limit) override;
+  StorageStats Stats() override;
+
+ private:
+  struct Pending {
+    FrameCommit commit;
+    CommitDone done;
+  };
+  void CommitterLoop();
+  void WriteGroup(const std::vector<Pending>& group);
+
+  SqliteOptions options_;
+  std::filesystem::path file_;
+  sqlite3* db_ = nullptr;
+  std::mutex db_mutex_;  // one connection, serialized
+
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Pending> queue_;
+  bool stopping_ = false;
+  StorageStats stats_;
+  std::thread committer_;
+};
+
+}  // namespace ulysse::server
