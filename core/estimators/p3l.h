@@ -26,6 +26,23 @@ P3LProblem MakeP3LProblem(const Camera& camera, const std::array<LineMatch, 3>& 
 int SolveP3L(const P3LProblem& problem, std::vector<Rigid3>* cam_from_world,
              std::string* degeneracy = nullptr);
 
+// Tolerances of SolveP3L; the overload without options uses these defaults.
+struct P3LOptions {
+  // Two model directions closer than this angle (rad) are parallel: the
+  // rotation constraints then lose rank and the triplet is degenerate.
+  double min_direction_angle_rad = 1e-6;
+  // |n1 . (n2 x n3)| below this: the interpretation planes (nearly) share a
+  // line, the translation is not determined.
+  double min_plane_triple_product = 1e-6;
+  // Gauss-Newton steps on the three rotation constraints per solution.
+  int polish_iterations = 2;
+  // A solution whose rotation constraints |n_i . R v_i| stay above this
+  // after polishing is dropped (spurious root of the eliminant).
+  double max_constraint_residual = 1e-6;
+};
+int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
+             std::vector<Rigid3>* cam_from_world, std::string* degeneracy = nullptr);
+
 // The paper's filters on an M1 solution.
 struct P3LFilterOptions {
   bool require_in_front = true;   // the three edges in front of the camera
