@@ -1,6 +1,7 @@
 #include "core/scene/model_builder.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/base/error.h"
@@ -45,8 +46,17 @@ int ModelBuilder::AddFace(std::vector<int> polygon, const std::string& file, int
     throw ErrorAt(file, line, what + ": degenerate face (zero area)");
   }
   ModelFace face;
-  face.vertices = std::move(polygon);
   face.normal = n.normalized();
+  // Visibility treats faces as planar; say so when one is not (beyond 0.1 % of its size).
+  double off_plane = 0;
+  for (int v : polygon) {
+    off_plane = std::max(off_plane, std::abs(face.normal.dot(model_->vertices[v] - model_->vertices[polygon[0]])));
+  }
+  if (off_plane > 1e-3 * std::sqrt(extent2)) {
+    model_->warnings.push_back(file + ":" + std::to_string(line) + ": " + what + " is not planar (a point is " +
+                               std::to_string(off_plane) + " off its plane)");
+  }
+  face.vertices = std::move(polygon);
   model_->faces.push_back(std::move(face));
   return static_cast<int>(model_->faces.size()) - 1;
 }

@@ -22,6 +22,10 @@ struct VisibleEdge {
   Vector2 p1, p2;  // their ideal-pixel projections
 };
 
+// Pieces come in edge id order, then along the edge from v1 to v2 (P1 is the
+// end nearer v1). Exact clipping and occlusion intervals (no sampling); never
+// throws. Cost: O(edges x faces) with bounding-box rejection, ~0.12 ms CPU for
+// 192 edges x 96 faces (bench/visibility.cc).
 std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& camera,
                                       const Rigid3& cam_from_world,
                                       const VisibilityOptions& options = {});

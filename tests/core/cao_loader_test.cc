@@ -170,6 +170,13 @@ TEST(SiteModelLoader, DispatchesByExtension) {
   EXPECT_THROW(LoadCao("/nonexistent/x.cao"), Error);
 }
 
+TEST_F(CaoFiles, NonPlanarFaceIsAWarning) {
+  const fs::path p = Write("np.cao", "V1\n4\n0 0 0\n1 0 0\n1 1 0.2\n0 1 0\n0\n0\n1\n4 0 1 2 3\n");
+  const SiteModel m = LoadCao(p);
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_THAT(m.warnings[0], HasSubstr("np.cao:10: face 0 of 1 (from points) is not planar"));
+}
+
 TEST_F(CaoFiles, UppercaseExtension) {
   const fs::path p = Write("BOX.CAO", "V1\n3\n0 0 0\n1 0 0\n0 1 0\n0\n0\n1\n3 0 1 2\n");
   EXPECT_EQ(LoadSiteModel(p).edges.size(), 3u);
