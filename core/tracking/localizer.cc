@@ -348,13 +348,25 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
     };
     std::vector<Triplet> triplets;
     const int ne = static_cast<int>(cands.size());
+    // M1 needs three pairwise non-parallel model lines: skip the other edge
+    // triplets before expanding their candidates.
+    std::vector<Vector3> dir(ne);
+    for (int a = 0; a < ne; ++a) {
+      dir[a] = (cands[a].front().match.P2 - cands[a].front().match.P1).normalized();
+    }
+    const double sin_min = std::sin(Deg2Rad(cfg.m3.min_line_angle_deg));
+    auto parallel = [&](int a, int b) { return dir[a].cross(dir[b]).norm() < sin_min; };
     for (int a = 0; a < ne; ++a)
-      for (int b = a + 1; b < ne; ++b)
-        for (int c = b + 1; c < ne; ++c)
+      for (int b = a + 1; b < ne; ++b) {
+        if (parallel(a, b)) continue;
+        for (int c = b + 1; c < ne; ++c) {
+          if (parallel(a, c) || parallel(b, c)) continue;
           for (const auto& ca : cands[a])
             for (const auto& cb : cands[b])
               for (const auto& cc : cands[c])
                 triplets.push_back({{&ca, &cb, &cc}, ca.score + cb.score + cc.score});
+        }
+      }
     std::sort(triplets.begin(), triplets.end(),
               [](const Triplet& x, const Triplet& y) { return x.score > y.score; });
 
@@ -365,18 +377,31 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
     for (const Triplet& tr : triplets) {
       if (solved >= cfg.m3.max_triplets) break;
       std::array<LineMatch, 3> lines{tr.c[0]->match, tr.c[1]->match, tr.c[2]->match};
-      // Degenerate: a segment used twice, or three parallel model lines.
+      // Degenerate: a segment used twice, or image lines (nearly) concurrent,
+      // which leaves the translation undetermined (three edges of a corner).
       if (tr.c[0]->segment_index == tr.c[1]->segment_index ||
           tr.c[0]->segment_index == tr.c[2]->segment_index ||
           tr.c[1]->segment_index == tr.c[2]->segment_index) {
         continue;
       }
-      Vector3 d[3];
-      for (int i = 0; i < 3; ++i) d[i] = (lines[i].P2 - lines[i].P1).normalized();
-      const double sin_min = std::sin(Deg2Rad(5.0));
-      if (d[0].cross(d[1]).norm() < sin_min && d[0].cross(d[2]).norm() < sin_min) continue;
+      const P3LProblem problem = MakeP3LProblem(camera_, lines);
+      const double triple = std::abs(problem.plane_normals[0].dot(
+          problem.plane_normals[1].cross(problem.plane_normals[2])));
+      if (triple < cfg.m3.min_plane_triple_product) continue;
       ++solved;
-      const int n = SolveP3L(MakeP3LProblem(camera_, lines), &solutions);
+      int n = SolveP3L(problem, &solutions);
+      if (n == 0) {
+        // Workaround: the M1 solver returns no solution at all for mutually
+        // orthogonal model lines (box corners, rooms), which are most triplets
+        // of a rectilinear site. Tilting one direction by 1 mrad gives
+        // solutions within about that of the exact ones, plenty for a vote
+        // that M4 refines.
+        P3LProblem tilted = problem;
+        const Vector3& v = tilted.directions[0];
+        const Vector3 axis = v.cross(std::abs(v.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY()).normalized();
+        tilted.directions[0] = AxisAngle(axis, 1e-3) * v;
+        n = SolveP3L(tilted, &solutions);
+      }
       if (n <= 0) continue;
       for (const Rigid3& cam_from_world : solutions) {
         if (!cam_from_world.IsFinite()) continue;

@@ -176,6 +176,9 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("m3.lost_bounds_scale", ULYSSE_REF(double, m3.lost_bounds_scale), 1, false));
     f.push_back(Int("m3.max_triplets", ULYSSE_REF(int, m3.max_triplets), 1));
     f.push_back(Int("m3.max_edges", ULYSSE_REF(int, m3.max_edges), 3));
+    f.push_back(Dbl("m3.min_line_angle_deg", ULYSSE_REF(double, m3.min_line_angle_deg), 0, false));
+    f.push_back(Dbl("m3.min_plane_triple_product",
+                    ULYSSE_REF(double, m3.min_plane_triple_product), 0, false));
     f.push_back(Int("m3.early_stop_votes", ULYSSE_REF(int, m3.early_stop_votes), 1));
     f.push_back(Dbl("m3.early_stop_ratio", ULYSSE_REF(double, m3.early_stop_ratio), 1, false));
     f.push_back(Dbl("m3.bin_angle_deg", ULYSSE_REF(double, m3.bin_angle_deg), 0, true));

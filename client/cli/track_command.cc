@@ -1,0 +1,418 @@
+// `ulysse track`: runs the Localizer over a sequence, frame by frame: a table,
+// a summary, and on request a TUM trajectory, a JSON report, overlays and a
+// top-view plot. With ground truth it scores every frame.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "client/cli/cli_util.h"
+#include "client/cli/commands.h"
+#include "core/base/error.h"
+#include "core/estimators/correspondence_matches.h"
+#include "core/estimators/initial_pose.h"
+#include "core/io/sequence.h"
+#include "core/io/trajectory_eval.h"
+#include "core/tracking/localizer.h"
+#include "core/viz/overlay.h"
+
+namespace ulysse::cli {
+namespace {
+
+struct TrackOptions {
+  std::string sequence;
+  std::string config;
+  std::string out;
+  std::string report;
+  std::string overlays;
+  std::string plot;
+  int stride = 1;
+  bool no_odometry = false;
+  std::string detector;
+  double max_t = 0.05;
+  double max_r = 1.0;
+  bool print_config = false;
+  bool quiet = false;
+};
+
+const StampedPose* Nearest(const std::vector<StampedPose>& poses, double t, double tol = 1e-3) {
+  const StampedPose* best = nullptr;
+  double best_dt = tol;
+  for (const StampedPose& p : poses) {
+    const double dt = std::abs(p.timestamp - t);
+    if (dt <= best_dt) {
+      best_dt = dt;
+      best = &p;
+    }
+  }
+  return best;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  const size_t j = std::min(v.size() - 1, i + 1);
+  return v[i] + (pos - i) * (v[j] - v[i]);
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / v.size();
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+}
+
+// Top view (world plane orthogonal to `up`) of up to three trajectories.
+cv::Mat PlotTopView(const std::vector<std::pair<std::string, std::vector<Vector3>>>& series,
+                    const std::vector<cv::Scalar>& colours, const Vector3& up_in) {
+  const Vector3 up = up_in.norm() > 0 ? up_in.normalized() : Vector3::UnitY();
+  Eigen::Index axis = 0;
+  up.cwiseAbs().minCoeff(&axis);
+  const Vector3 e1 = (Vector3::Unit(axis) - up * up(axis)).normalized();
+  const Vector3 e2 = up.cross(e1);
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  for (const auto& s : series) {
+    for (const Vector3& p : s.second) {
+      if (!p.allFinite()) continue;
+      xmin = std::min(xmin, p.dot(e1));
+      xmax = std::max(xmax, p.dot(e1));
+      ymin = std::min(ymin, p.dot(e2));
+      ymax = std::max(ymax, p.dot(e2));
+    }
+  }
+  if (xmin > xmax) xmin = xmax = ymin = ymax = 0;
+  const int W = 800, H = 800, margin = 70;
+  double span = std::max({xmax - xmin, ymax - ymin, 1e-3}) * 1.1;
+  const double cx = 0.5 * (xmin + xmax), cy = 0.5 * (ymin + ymax);
+  const double scale = (W - 2 * margin) / span;
+  auto to_px = [&](const Vector3& p) {
+    return cv::Point2d(W / 2.0 + (p.dot(e1) - cx) * scale, H / 2.0 - (p.dot(e2) - cy) * scale);
+  };
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  // Grid and axes in metres, at a round step.
+  const double raw = span / 6;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double step = raw / mag < 2 ? 2 * mag : raw / mag < 5 ? 5 * mag : 10 * mag;
+  char label[64];
+  for (double g = std::ceil((cx - span / 2) / step) * step; g <= cx + span / 2; g += step) {
+    const double x = W / 2.0 + (g - cx) * scale;
+    cv::line(img, {static_cast<int>(x), margin / 2}, {static_cast<int>(x), H - margin / 2},
+             cv::Scalar(225, 225, 225));
+    std::snprintf(label, sizeof label, "%.3g", g);
+    cv::putText(img, label, {static_cast<int>(x) + 2, H - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(90, 90, 90));
+  }
+  for (double g = std::ceil((cy - span / 2) / step) * step; g <= cy + span / 2; g += step) {
+    const double y = H / 2.0 - (g - cy) * scale;
+    cv::line(img, {margin / 2, static_cast<int>(y)}, {W - margin / 2, static_cast<int>(y)},
+             cv::Scalar(225, 225, 225));
+    std::snprintf(label, sizeof label, "%.3g", g);
+    cv::putText(img, label, {4, static_cast<int>(y) - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(90, 90, 90));
+  }
+  const char* names = "xyz";
+  std::snprintf(label, sizeof label, "top view (m): horizontal = world %c-ish, vertical = %c-ish",
+                names[std::abs(e1.x()) > 0.5 ? 0 : std::abs(e1.y()) > 0.5 ? 1 : 2],
+                names[std::abs(e2.x()) > 0.5 ? 0 : std::abs(e2.y()) > 0.5 ? 1 : 2]);
+  cv::putText(img, label, {margin, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
+  for (size_t k = 0; k < series.size(); ++k) {
+    const auto& pts = series[k].second;
+    for (size_t i = 1; i < pts.size(); ++i) {
+      if (!pts[i - 1].allFinite() || !pts[i].allFinite()) continue;
+      cv::line(img, to_px(pts[i - 1]), to_px(pts[i]), colours[k], 2, cv::LINE_AA);
+    }
+    for (const Vector3& p : pts) {
+      if (p.allFinite()) cv::circle(img, to_px(p), 2, colours[k], cv::FILLED, cv::LINE_AA);
+    }
+    const int ly = 45 + 22 * static_cast<int>(k);
+    cv::line(img, {W - 220, ly}, {W - 190, ly}, colours[k], 3);
+    cv::putText(img, series[k].first, {W - 182, ly + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 0, 0));
+  }
+  return img;
+}
+
+std::string Bar(int done, int total) {
+  const int width = 30;
+  const int filled = total > 0 ? width * done / total : width;
+  return "[" + std::string(filled, '#') + std::string(width - filled, '.') + "] " +
+         std::to_string(done) + "/" + std::to_string(total);
+}
+
+int RunTrack(const TrackOptions& o) {
+  TrackerConfig config;
+  if (!o.config.empty()) config = LoadTrackerConfig(o.config);
+  if (!o.detector.empty()) config.detector.name = o.detector;
+  if (o.print_config) {
+    std::fputs(TrackerConfigToYaml(config).c_str(), stdout);
+    return kExitOk;
+  }
+  if (o.sequence.empty()) {
+    std::fprintf(stderr, "ulysse track: --sequence is required\n");
+    return kExitBadInput;
+  }
+  if (o.stride < 1) {
+    std::fprintf(stderr, "ulysse track: --stride must be >= 1\n");
+    return kExitBadInput;
+  }
+  const Sequence seq = LoadSequence(o.sequence);
+  if (seq.frames.empty()) throw Error(o.sequence + ": the sequence has no frames");
+  const bool use_odometry = !o.no_odometry && !seq.odometry.empty();
+  if (!use_odometry && config.prediction == PredictionMode::kOdometry) {
+    config.prediction = PredictionMode::kConstantVelocity;
+  }
+
+  // First pose: given, or from the first frame's correspondences (M1 + M2).
+  Rigid3 initial;
+  std::string initial_from;
+  if (seq.initial_world_from_cam) {
+    initial = *seq.initial_world_from_cam;
+    initial_from = "initial_pose";
+  } else if (seq.initial_correspondences.size() >= 3) {
+    const auto matches = MatchesFromCorrespondences(seq.model, seq.camera, seq.initial_correspondences);
+    const InitialPoseResult init = EstimateInitialPose(matches, seq.camera);
+    if (!init.ok) throw Error(o.sequence + ": no initial pose from the correspondences: " + init.message);
+    initial = init.refined.cam_from_world.Inverse();
+    initial_from = "correspondences (M1 + M2)";
+  } else {
+    throw Error(o.sequence + ": no initial_pose and fewer than 3 initial correspondences");
+  }
+
+  MotionSpec motion;
+  motion.model = seq.motion;
+  motion.up = seq.up;
+  auto model = std::make_shared<const SiteModel>(seq.model);
+  Localizer localizer(model, seq.camera, config, motion);
+  if (auto why = localizer.Check()) throw Error(*why);
+  localizer.Reset(initial);
+
+  const bool has_gt = !seq.groundtruth.empty();
+  const bool tty = isatty(fileno(stderr)) && !o.quiet;
+  std::vector<size_t> indices;
+  for (size_t i = 0; i < seq.frames.size(); i += o.stride) indices.push_back(i);
+
+  std::printf("sequence %s: %zu frames (stride %d: %zu processed), model %s (%zu edges), %s motion, "
+              "prediction %s, detector %s, first pose from %s\n",
+              o.sequence.c_str(), seq.frames.size(), o.stride, indices.size(),
+              seq.model.name.c_str(), seq.model.edges.size(),
+              seq.motion == MotionModel::kPlanar ? "planar" : "free",
+              use_odometry ? "odometry" : (config.prediction == PredictionMode::kStatic ? "static" : "constant velocity"),
+              config.detector.name.c_str(), initial_from.c_str());
+  std::printf("%5s %10s %-8s %4s %7s %-13s %7s %7s %7s %7s", "frame", "time", "status", "match",
+              "err_px", "path", "det_ms", "m3_ms", "m4_ms", "tot_ms");
+  if (has_gt) std::printf(" %8s %7s %8s", "t_cm", "r_deg", "obj_mm");
+  std::printf("\n");
+
+  std::vector<StampedPose> estimate;
+  nlohmann::json frames_json = nlohmann::json::array();
+  std::vector<double> t_detect, t_m3, t_m4, t_total, t_err, r_err, obj_err;
+  int counts[3] = {0, 0, 0};
+  int success = 0, scored = 0;
+  std::vector<Vector3> est_track, gt_track, odom_track;
+  std::optional<Rigid3> odom_align;  // world_from_odom, at the first processed frame
+
+  if (!o.overlays.empty()) std::filesystem::create_directories(o.overlays);
+
+  for (size_t k = 0; k < indices.size(); ++k) {
+    const FrameRef& frame = seq.frames[indices[k]];
+    cv::Mat image = cv::imread(frame.path.string(), cv::IMREAD_GRAYSCALE);  // empty: LOST, goes on
+    Odometry odometry = Odometry::None();
+    const StampedPose* odom = use_odometry ? Nearest(seq.odometry, frame.timestamp) : nullptr;
+    if (odom) odometry = Odometry::Absolute(odom->pose);
+    const StepResult r = localizer.Step(image, odometry);
+    counts[static_cast<int>(r.status)]++;
+    estimate.push_back({frame.timestamp, r.world_from_cam});
+    est_track.push_back(r.world_from_cam.translation);
+    if (odom) {
+      if (!odom_align) odom_align = r.world_from_cam * odom->pose.Inverse();
+      odom_track.push_back((*odom_align * odom->pose).translation);
+    }
+    t_detect.push_back(r.times.detect_ms);
+    t_m3.push_back(r.times.m3_ms);
+    t_m4.push_back(r.times.m4_ms);
+    t_total.push_back(r.times.detect_ms + r.times.m3_ms + r.times.m4_ms);
+
+    std::optional<double> te, re, oe;
+    bool ok_frame = false;
+    if (const StampedPose* gt = has_gt ? Nearest(seq.groundtruth, frame.timestamp) : nullptr) {
+      gt_track.push_back(gt->pose.translation);
+      te = PositionDistance(r.world_from_cam, gt->pose);
+      re = RotationDistanceDeg(r.world_from_cam, gt->pose);
+      // The object's translation in the camera frame (ViSP's figure).
+      oe = (r.world_from_cam.Inverse().translation - gt->pose.Inverse().translation).norm();
+      if (std::isfinite(*te) && std::isfinite(*re)) {
+        t_err.push_back(*te);
+        r_err.push_back(*re);
+        obj_err.push_back(*oe);
+      }
+      ok_frame = *te <= o.max_t && *re <= o.max_r;
+      success += ok_frame;
+      ++scored;
+    }
+
+    char line[256];
+    std::snprintf(line, sizeof line, "%5zu %10.4f %-8s %4zu %7.3f %-13s %7.2f %7.2f %7.2f %7.2f",
+                  indices[k] + 1, frame.timestamp, ToString(r.status), r.matched.size(),
+                  r.mean_error_px, r.path.c_str(), r.times.detect_ms, r.times.m3_ms,
+                  r.times.m4_ms, r.times.total_ms);
+    std::string row = line;
+    if (te) {
+      std::snprintf(line, sizeof line, " %8.3f %7.3f %8.3f", *te * 100, *re, *oe * 1000);
+      row += line;
+    }
+    if (!r.reason.empty()) row += "  " + r.reason;
+    if (tty) std::fprintf(stderr, "\r\033[K");
+    std::printf("%s\n", row.c_str());
+    std::fflush(stdout);
+    if (tty) std::fprintf(stderr, "%s", Bar(static_cast<int>(k + 1), static_cast<int>(indices.size())).c_str());
+
+    nlohmann::json fj = {{"index", indices[k] + 1},
+                         {"timestamp", frame.timestamp},
+                         {"status", ToString(r.status)},
+                         {"reason", r.reason},
+                         {"path", r.path},
+                         {"matched", r.matched.size()},
+                         {"segments", r.segments},
+                         {"visible_edges", r.visible_edges},
+                         {"mean_error_px", r.mean_error_px},
+                         {"m3", {{"candidates", r.m3_candidates}, {"triplets", r.m3_triplets},
+                                 {"solutions", r.m3_solutions}, {"peak_votes", r.accumulator_peak}}},
+                         {"m4_rounds", r.m4_rounds},
+                         {"time_ms", {{"detect", r.times.detect_ms}, {"m3", r.times.m3_ms},
+                                      {"m4", r.times.m4_ms}, {"total", r.times.total_ms}}},
+                         {"pose", {r.world_from_cam.translation.x(), r.world_from_cam.translation.y(),
+                                   r.world_from_cam.translation.z(), r.world_from_cam.rotation.x(),
+                                   r.world_from_cam.rotation.y(), r.world_from_cam.rotation.z(),
+                                   r.world_from_cam.rotation.w()}},
+                         {"attitude", {{"rx_deg", r.attitude.rx_deg}, {"ry_deg", r.attitude.ry_deg},
+                                       {"rz_deg", r.attitude.rz_deg}, {"tx", r.attitude.tx},
+                                       {"ty", r.attitude.ty}, {"tz", r.attitude.tz}}}};
+    if (te) {
+      fj["t_err_m"] = *te;
+      fj["r_err_deg"] = *re;
+      fj["object_t_err_m"] = *oe;
+      fj["success"] = ok_frame;
+    }
+    frames_json.push_back(fj);
+
+    if (!o.overlays.empty()) {
+      cv::Mat canvas = ToBgr(image, cv::Size(seq.camera.width, seq.camera.height));
+      DrawModel(&canvas, seq.model, seq.camera, r.world_from_cam.Inverse());
+      std::vector<Segment> matched;
+      for (const MatchedEdge& m : r.matched) matched.push_back(m.segment);
+      DrawIdealSegments(&canvas, seq.camera, matched);
+      char head[160];
+      std::snprintf(head, sizeof head, "frame %zu  %s  %zu matched  %.2f px  %s", indices[k] + 1,
+                    ToString(r.status), r.matched.size(), r.mean_error_px, r.path.c_str());
+      std::vector<std::string> text = {head, AttitudeText(r.attitude)};
+      if (!r.reason.empty()) text.push_back(r.reason);
+      DrawTextLines(&canvas, text);
+      char name[32];
+      std::snprintf(name, sizeof name, "%05zu.png", indices[k] + 1);
+      WritePng(canvas, std::filesystem::path(o.overlays) / name);
+    }
+  }
+  if (tty) std::fprintf(stderr, "\r\033[K");
+
+  // Summary.
+  const int n = static_cast<int>(indices.size());
+  std::printf("\nsummary: %d frames: %d OK, %d DEGRADED, %d LOST\n", n, counts[0], counts[1], counts[2]);
+  if (scored > 0) {
+    std::printf("success (t <= %.3g m, r <= %.3g deg): %d/%d (%.1f%%)\n", o.max_t, o.max_r, success,
+                scored, 100.0 * success / scored);
+    std::printf("camera position error:   mean %.2f mm, median %.2f mm, max %.2f mm\n",
+                Mean(t_err) * 1000, Percentile(t_err, 0.5) * 1000, Max(t_err) * 1000);
+    std::printf("rotation error:          mean %.3f deg, median %.3f deg, max %.3f deg\n",
+                Mean(r_err), Percentile(r_err, 0.5), Max(r_err));
+    std::printf("object-in-camera error:  mean %.2f mm, median %.2f mm, max %.2f mm\n",
+                Mean(obj_err) * 1000, Percentile(obj_err, 0.5) * 1000, Max(obj_err) * 1000);
+  }
+  std::printf("time per frame (ms):     detect median %.2f p95 %.2f | m3 median %.2f p95 %.2f | "
+              "m4 median %.2f p95 %.2f | total median %.2f p95 %.2f\n",
+              Percentile(t_detect, 0.5), Percentile(t_detect, 0.95), Percentile(t_m3, 0.5),
+              Percentile(t_m3, 0.95), Percentile(t_m4, 0.5), Percentile(t_m4, 0.95),
+              Percentile(t_total, 0.5), Percentile(t_total, 0.95));
+
+  if (!o.out.empty()) WriteTum(estimate, o.out);
+  if (!o.report.empty()) {
+    nlohmann::json summary = {{"frames", n},
+                              {"ok", counts[0]},
+                              {"degraded", counts[1]},
+                              {"lost", counts[2]},
+                              {"stride", o.stride},
+                              {"time_ms", {{"detect_median", Percentile(t_detect, 0.5)},
+                                           {"detect_p95", Percentile(t_detect, 0.95)},
+                                           {"m3_median", Percentile(t_m3, 0.5)},
+                                           {"m3_p95", Percentile(t_m3, 0.95)},
+                                           {"m4_median", Percentile(t_m4, 0.5)},
+                                           {"m4_p95", Percentile(t_m4, 0.95)},
+                                           {"total_median", Percentile(t_total, 0.5)},
+                                           {"total_p95", Percentile(t_total, 0.95)}}}};
+    if (scored > 0) {
+      summary["success"] = success;
+      summary["scored"] = scored;
+      summary["success_rate"] = static_cast<double>(success) / scored;
+      summary["max_t_m"] = o.max_t;
+      summary["max_r_deg"] = o.max_r;
+      summary["t_err_m"] = {{"mean", Mean(t_err)}, {"median", Percentile(t_err, 0.5)}, {"max", Max(t_err)}};
+      summary["r_err_deg"] = {{"mean", Mean(r_err)}, {"median", Percentile(r_err, 0.5)}, {"max", Max(r_err)}};
+      summary["object_t_err_m"] = {{"mean", Mean(obj_err)}, {"median", Percentile(obj_err, 0.5)},
+                                   {"max", Max(obj_err)}};
+    }
+    const nlohmann::json report = {{"sequence", o.sequence}, {"frames", frames_json}, {"summary", summary}};
+    std::ofstream out(o.report);
+    if (!out) throw Error(o.report + ": cannot write the report");
+    out << report.dump(2) << "\n";
+  }
+  if (!o.plot.empty()) {
+    std::vector<std::pair<std::string, std::vector<Vector3>>> series;
+    std::vector<cv::Scalar> colours;
+    if (!gt_track.empty()) {
+      series.push_back({"ground truth", gt_track});
+      colours.push_back(cv::Scalar(0, 160, 0));
+    }
+    if (!odom_track.empty()) {
+      series.push_back({"odometry", odom_track});
+      colours.push_back(cv::Scalar(0, 140, 255));
+    }
+    series.push_back({"estimate", est_track});
+    colours.push_back(cv::Scalar(200, 40, 40));
+    WritePng(PlotTopView(series, colours, seq.up), o.plot);
+  }
+  return kExitOk;
+}
+
+const bool kRegistered = RegisterCommand([](CLI::App& app) {
+  auto* sub = app.add_subcommand("track", "Track a sequence frame by frame (M3/M4), score it against ground truth");
+  auto o = std::make_shared<TrackOptions>();
+  sub->add_option("--sequence", o->sequence, "Sequence directory or sequence.yaml");
+  sub->add_option("--config", o->config, "Tracker config YAML (see --print-config)");
+  sub->add_option("--out", o->out, "TUM trajectory of the estimated world-from-camera poses");
+  sub->add_option("--report", o->report, "JSON report: frames and summary");
+  sub->add_option("--overlays", o->overlays, "Folder for one PNG per frame (model, matches, attitude)");
+  sub->add_option("--plot", o->plot, "Top-view PNG of ground truth, odometry and estimate");
+  sub->add_option("--stride", o->stride, "Use every K-th frame")->check(CLI::PositiveNumber);
+  sub->add_flag("--no-odometry", o->no_odometry, "Ignore the odometry (constant-velocity prediction)");
+  sub->add_option("--detector", o->detector, "Segment detector (chain, lsd, edlines, fld)");
+  sub->add_option("--max-t", o->max_t, "Success threshold on the position error, metres")->check(CLI::PositiveNumber);
+  sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(CLI::PositiveNumber);
+  sub->add_flag("--print-config", o->print_config, "Print the config in force as YAML and exit");
+  sub->add_flag("--quiet", o->quiet, "No progress bar");
+  return Command{sub, [o] { return RunTrack(*o); }};
+});
+
+}  // namespace
+}  // namespace ulysse::cli
