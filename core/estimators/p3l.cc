@@ -80,6 +80,10 @@ Matrix3 FrameWithThirdAxis(const Vector3& z) {
   return m;
 }
 
+// |cos| between line 0 and both others below which the orthogonal case
+// (see SolveP3L) is taken.
+constexpr double kOrthogonalCos = 1e-3;
+
 Matrix3 Exp(const Vector3& w) {
   const double angle = w.norm();
   if (angle < 1e-300) return Matrix3::Identity();
@@ -145,17 +149,30 @@ int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
   const Quartic num_c = Mul(hB0, hD1) - Mul(hB1, hD0);
   const Quartic num_s = Mul(hA1, hD0) - Mul(hA0, hD1);
   const Quartic den = Mul(hA0, hB1) - Mul(hA1, hB0);
-  const Octic poly = Square(num_c) + Square(num_s) - Square(den);
+  // Lines 1 and 2 both (nearly) orthogonal to line 0, as in any box-shaped
+  // site: then d_1 = d_2 = 0 and the eliminant is -D^2, whose roots are
+  // double and get lost to rounding. Solve D = 0 instead (a quartic), take
+  // both signs of the null vector (C, S), and let Gauss-Newton absorb the
+  // small d_i neglected.
+  const bool orthogonal = std::abs(v[0].dot(v[1])) < kOrthogonalCos &&
+                          std::abs(v[0].dot(v[2])) < kOrthogonalCos;
+  Octic poly = Square(num_c) + Square(num_s) - Square(den);
+  int degree = 8;
+  if (orthogonal) {
+    poly.setZero();
+    poly.head<5>() = den;
+    degree = 4;
+  }
   if (poly.cwiseAbs().maxCoeff() < 1e-10) {
     return degenerate("rotation not determined: the degree-8 eliminant vanishes identically");
   }
 
   // (c, s) candidates from both halves of the half-angle line.
   double roots[2 * 8];
-  int num_roots = RealPolynomialRoots(poly.data(), 8, -1, 1, roots);
+  int num_roots = RealPolynomialRoots(poly.data(), degree, -1, 1, roots);
   double reversed[9];
-  for (int i = 0; i <= 8; ++i) reversed[i] = poly[8 - i];
-  const int num_reversed = RealPolynomialRoots(reversed, 8, -1, 1, roots + num_roots);
+  for (int i = 0; i <= degree; ++i) reversed[i] = poly[degree - i];
+  const int num_reversed = RealPolynomialRoots(reversed, degree, -1, 1, roots + num_roots);
   Eigen::Vector2d cs[16];
   for (int i = 0; i < num_roots; ++i) {
     const double u = roots[i], h = 1 + u * u;
@@ -170,16 +187,31 @@ int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
   const Matrix3 Rc_t = Rc.transpose();
   Matrix3 rotations[16];  // accepted so far, for de-duplication
   int num_rotations = 0;
-  for (int r = 0; r < num_roots; ++r) {
+  const int num_candidates = orthogonal ? 2 * num_roots : num_roots;
+  const int polish_iterations = orthogonal ? options.polish_iterations + 4 : options.polish_iterations;
+  for (int candidate = 0; candidate < num_candidates; ++candidate) {
+    const int r = orthogonal ? candidate / 2 : candidate;
     const Eigen::Vector3d m(cs[r].x(), cs[r].y(), 1.0);
     const double a0 = A[0].dot(m), a1 = A[1].dot(m), b0 = B[0].dot(m), b1 = B[1].dot(m);
-    const double d0 = D[0].dot(m), d1 = D[1].dot(m);
-    const double det = a0 * b1 - a1 * b0;
-    const double nc = b0 * d1 - b1 * d0, ns = a1 * d0 - a0 * d1;
-    const double norm = std::hypot(nc, ns);
-    if (det == 0 || norm < 1e-14) continue;  // (C, S) undetermined at this root
-    const double sign = det > 0 ? 1.0 : -1.0;
-    const double C = sign * nc / norm, S = sign * ns / norm;
+    double C, S;
+    if (orthogonal) {
+      // Null vector of [a0 b0; a1 b1] from its better-conditioned row.
+      const bool first = std::hypot(a0, b0) >= std::hypot(a1, b1);
+      const double a = first ? a0 : a1, b = first ? b0 : b1, norm = std::hypot(a, b);
+      if (norm < 1e-14) continue;
+      const double sign = candidate % 2 == 0 ? 1.0 : -1.0;
+      C = sign * b / norm;
+      S = -sign * a / norm;
+    } else {
+      const double d0 = D[0].dot(m), d1 = D[1].dot(m);
+      const double det = a0 * b1 - a1 * b0;
+      const double nc = b0 * d1 - b1 * d0, ns = a1 * d0 - a0 * d1;
+      const double norm = std::hypot(nc, ns);
+      if (det == 0 || norm < 1e-14) continue;  // (C, S) undetermined at this root
+      const double sign = det > 0 ? 1.0 : -1.0;
+      C = sign * nc / norm;
+      S = sign * ns / norm;
+    }
     const double c = m.x(), s = m.y();
     Matrix3 Rz, Rx;
     Rz << c, -s, 0, s, c, 0, 0, 0, 1;
@@ -197,7 +229,7 @@ int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
         J.row(i) = w.cross(n[i]).transpose();
       }
       // Already at rounding level: a Gauss-Newton step would not improve it.
-      if (it >= options.polish_iterations || res.cwiseAbs().maxCoeff() < 1e-15) break;
+      if (it >= polish_iterations || res.cwiseAbs().maxCoeff() < 1e-15) break;
       const double det_j = J.determinant();
       if (std::abs(det_j) < 1e-12) break;  // singular solution: keep as is
       R = Exp(-(J.inverse() * res)) * R;

@@ -212,6 +212,35 @@ TEST(P3L, ResultDoesNotDependOnTheOrderOfTheLines) {
   EXPECT_GE(found, kTrials * 0.98);
 }
 
+// Three mutually orthogonal, non-concurrent edges (a box, the common case of
+// real sites): every line is orthogonal to the reference line, the special
+// path of the solver.
+TEST(P3L, OrthogonalEdgesOfABox) {
+  std::mt19937 rng(34);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  const Camera cam = DefaultSyntheticCamera();
+  std::vector<Rigid3> solutions;
+  int found = 0;
+  const int kTrials = 1000;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Rigid3 world_from_cam(RandomRotation(rng), Vector3(u(rng), u(rng), u(rng)));
+    const Rigid3 cam_from_world = world_from_cam.Inverse();
+    const Vector3 centre = world_from_cam * Vector3(0, 0, 1);
+    const Vector3 offset[3] = {{0, 0.075, 0.05}, {0.1, 0, -0.05}, {-0.1, -0.075, 0}};
+    const Vector3 half[3] = {{0.1, 0, 0}, {0, 0.075, 0}, {0, 0, 0.05}};
+    std::array<LineMatch, 3> m;
+    for (int i = 0; i < 3; ++i) {
+      m[i].P1 = centre + offset[i] - half[i];
+      m[i].P2 = centre + offset[i] + half[i];
+      m[i].s1 = cam.ProjectIdeal(cam_from_world * m[i].P1);
+      m[i].s2 = cam.ProjectIdeal(cam_from_world * m[i].P2);
+    }
+    ASSERT_GE(SolveP3L(MakeP3LProblem(cam, m), &solutions), 1);
+    found += BestRelativeError(solutions, cam_from_world) < 1e-6;
+  }
+  EXPECT_GE(found, kTrials * 0.995);
+}
+
 TEST(P3L, NoisySegmentsGiveAPoseNearTheTruth) {
   std::mt19937 rng(33);
   SyntheticLineOptions o;
