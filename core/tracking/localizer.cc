@@ -117,6 +117,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
   const TrackerConfig& cfg = config_;
   const bool planar = motion_.model == MotionModel::kPlanar;
   const double widen = state_.consecutive_lost > 0 ? cfg.m3.lost_bounds_scale : 1.0;
+  const MotionBounds& bounds = planar ? cfg.m3.bounds : cfg.m3.free_bounds;
   std::vector<std::string> notes;  // non-fatal remarks that make a result DEGRADED
 
   // --- Prediction -------------------------------------------------------
@@ -287,7 +288,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
       std::string why;
       const MotionParams mp =
           DecomposeMotion(previous, e.cam_from_world.Inverse(), motion_.model, motion_.up);
-      if (!WithinBounds(mp, cfg.m3.bounds, widen, &why)) {
+      if (!WithinBounds(mp, bounds, widen, &why)) {
         j.reason = "motion out of bounds: " + why;
         return j;
       }
@@ -408,7 +409,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
         if (!PassesP3LFilters(camera_, cam_from_world, lines, filters)) continue;
         const Rigid3 world_from_cam = cam_from_world.Inverse();
         const MotionParams from_prev = DecomposeMotion(previous, world_from_cam, motion_.model, motion_.up);
-        if (!WithinBounds(from_prev, cfg.m3.bounds, widen)) continue;
+        if (!WithinBounds(from_prev, bounds, widen)) continue;
         const MotionParams from_pred = DecomposeMotion(predicted, world_from_cam, motion_.model, motion_.up);
         if (acc.Add(from_pred.AsArray(), static_cast<int>(voted.size()))) {
           voted.push_back(world_from_cam);

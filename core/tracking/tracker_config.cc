@@ -172,6 +172,12 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("m3.bounds.tx_m", ULYSSE_REF(double, m3.bounds.tx_m), 0, true));
     f.push_back(Dbl("m3.bounds.ty_m", ULYSSE_REF(double, m3.bounds.ty_m), 0, true));
     f.push_back(Dbl("m3.bounds.tz_m", ULYSSE_REF(double, m3.bounds.tz_m), 0, true));
+    f.push_back(Dbl("m3.free_bounds.rx_deg", ULYSSE_REF(double, m3.free_bounds.rx_deg), 0, true));
+    f.push_back(Dbl("m3.free_bounds.ry_deg", ULYSSE_REF(double, m3.free_bounds.ry_deg), 0, true));
+    f.push_back(Dbl("m3.free_bounds.rz_deg", ULYSSE_REF(double, m3.free_bounds.rz_deg), 0, true));
+    f.push_back(Dbl("m3.free_bounds.tx_m", ULYSSE_REF(double, m3.free_bounds.tx_m), 0, true));
+    f.push_back(Dbl("m3.free_bounds.ty_m", ULYSSE_REF(double, m3.free_bounds.ty_m), 0, true));
+    f.push_back(Dbl("m3.free_bounds.tz_m", ULYSSE_REF(double, m3.free_bounds.tz_m), 0, true));
     // m3
     f.push_back(Dbl("m3.lost_bounds_scale", ULYSSE_REF(double, m3.lost_bounds_scale), 1, false));
     f.push_back(Int("m3.max_triplets", ULYSSE_REF(int, m3.max_triplets), 1));

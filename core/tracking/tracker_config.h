@@ -35,7 +35,10 @@ struct MotionBounds {
 
 struct M3Options {
   M3MatchOptions match;
-  MotionBounds bounds;
+  MotionBounds bounds;              // planar motion (the paper's robot)
+  // Free (6-DOF) motion: the planar bounds' largest rotation and translation
+  // on every axis, since a hand-held or flying camera has no privileged axis.
+  MotionBounds free_bounds{20, 20, 20, 1, 1, 1};
   double lost_bounds_scale = 2.0;   // bounds are widened by this factor after LOST
   int max_triplets = 400;           // triplets solved at most per step
   int max_edges = 16;               // edges (by best candidate score) that form triplets
