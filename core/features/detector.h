@@ -13,13 +13,23 @@
 namespace ulysse {
 
 struct DetectorOptions {
-  std::string name = "fld";       // default chosen by bench/detectors (see docs)
+  // Default chosen by bench/detectors on teabox-blender (49 frames 640x480, one
+  // core, default options; median ms/frame, segments/frame, recall of the 441
+  // visible model edge pieces):
+  //   chain 1.26 ms, 91.6, 0.828 | chain/deriche 59.9 ms, 100.9, 0.832 |
+  //   lsd 78.7 ms, 85.7, 0.839 | edlines 1.98 ms, 99.4, 0.816 | fld 1.56 ms, 101.5, 0.798
+  // chain is the fastest and its recall is within 0.011 of the best (lsd, 60x slower).
+  std::string name = "chain";
   double min_length_px = 15.0;    // shorter segments are dropped
   // chain detector
   std::string edge_operator = "canny";  // "canny" or "deriche"
-  double canny_low = 40, canny_high = 100;
+  // Hysteresis thresholds on the L2 gradient in 3x3 Sobel units (a step of h
+  // gray levels gives 4h), for chain's edge points and fld's Canny. 20/50
+  // rather than 40/100: the low-contrast box edges of teabox-blender need them
+  // (chain recall 0.64 -> 0.83, bench/detectors).
+  double canny_low = 20, canny_high = 50;
   double split_tolerance_px = 1.5;      // max distance of a chain point to its piece
-  double blur_sigma = 1.0;              // Gaussian pre-smoothing before Canny (0: none)
+  double blur_sigma = 0.7;              // Gaussian pre-smoothing before Canny (0: none)
   double deriche_alpha = 1.0;           // Deriche derivative filter (ximgproc GradientDeriche*)
   double deriche_omega = 1.0;
 };

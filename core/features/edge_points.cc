@@ -44,8 +44,13 @@ inline double Magnitude(const EdgePoints& p, int x, int y) {
 
 bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePoints* out) {
   if (options.edge_operator == "canny") {
-    cv::Mat smooth = gray;
-    if (options.blur_sigma > 0) cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.blur_sigma);
+    // A fresh Mat: blurring into one sharing `gray`'s buffer would alter the caller's image.
+    cv::Mat smooth;
+    if (options.blur_sigma > 0) {
+      cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.blur_sigma, 0, cv::BORDER_REPLICATE);
+    } else {
+      smooth = gray;
+    }
     cv::Sobel(smooth, out->dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
     cv::Sobel(smooth, out->dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
   } else if (options.edge_operator == "deriche") {

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/features/detector.h"
+#include "core/features/segment_coverage.h"
 
 namespace ulysse {
 namespace {
@@ -169,6 +170,21 @@ TEST_P(EveryDetector, ColourImageGivesTheSameSegmentsAsGray) {
   for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR((a[i].p1 - b[i].p1).norm(), 0, 1e-6);
 }
 
+TEST_P(EveryDetector, LeavesTheInputImageUntouchedAndIsRepeatable) {
+  auto detector = Make(GetParam().name, GetParam().edge_operator);
+  ASSERT_TRUE(detector);
+  const cv::Mat image = RenderPolygon({320, 240}, RotatedRectangle({160, 120}, 150, 100, 21), 190, 50, 5, 4);
+  const cv::Mat copy = image.clone();
+  const auto first = detector->Detect(image);
+  EXPECT_EQ(cv::norm(image, copy, cv::NORM_INF), 0);
+  const auto second = detector->Detect(image);
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t i = 0; i < first.size(); ++i) {
+    EXPECT_EQ(first[i].p1, second[i].p1);
+    EXPECT_EQ(first[i].gradient_magnitude, second[i].gradient_magnitude);
+  }
+}
+
 TEST_P(EveryDetector, MinLengthFilters) {
   DetectorOptions options;
   options.name = GetParam().name;
@@ -250,6 +266,27 @@ TEST(MeasureGradients, SegmentsAtTheBorderOrOutsideAreSafe) {
   MeasureGradients(image, &segments);
   EXPECT_EQ(segments[0].gradient_magnitude, 0);
   EXPECT_EQ(segments[1].gradient_magnitude, 0);
+}
+
+Segment Seg(double x1, double y1, double x2, double y2) {
+  Segment s;
+  s.p1 = {x1, y1};
+  s.p2 = {x2, y2};
+  UpdateGeometry(&s);
+  return s;
+}
+
+TEST(CoveredFraction, UnionOfParallelNearbySegments) {
+  const Vector2 a(0, 0), b(100, 0);
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, b, {}), 0);
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, b, {Seg(-10, 1, 40, 1)}), 0.4);
+  // Overlaps count once; pieces beyond the ends are clipped; direction does not matter.
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, b, {Seg(-10, 1, 40, 1), Seg(60, -1, 30, -1), Seg(90, 0, 130, 0)}), 0.7);
+  // Too far (2.5 px), or tilted beyond 3 degrees (ends 2 px off but 5 degrees): not on the line.
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, b, {Seg(0, 2.5, 100, 2.5)}), 0);
+  const double t = std::tan(Deg2Rad(5));
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, b, {Seg(40, -1.9, 40 + 40, -1.9 + 40 * t)}), 0);
+  EXPECT_DOUBLE_EQ(CoveredFraction(a, a, {Seg(0, 0, 10, 0)}), 0);
 }
 
 TEST(Segment, UpdateGeometry) {
