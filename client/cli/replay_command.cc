@@ -1,0 +1,263 @@
+// `ulysse replay --server ADDR --sequence DIR --robots N --rate HZ --duration S`:
+// the load test. N robots, each its own session and stream, replay the
+// sequence's frames (forwards then backwards, so that the motion stays
+// continuous) at HZ for S seconds. Reports frames sent and answered,
+// throughput, latency percentiles, errors by status code and each robot's
+// accuracy against the ground truth (sessions must not mix).
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "client/cli/commands.h"
+#include "client/cli/service_util.h"
+#include "core/base/error.h"
+
+namespace ulysse::cli {
+namespace {
+
+struct ReplayOptions {
+  ServiceFlags service;
+  std::string sequence;
+  int robots = 1;
+  double rate_hz = 10;
+  double duration_s = 10;
+  std::string prefix;       // session ids: <prefix>-<i>; default replay-<pid>
+  bool keep = false;        // keep the sessions afterwards
+  bool json = false;
+  int max_in_flight = 4;
+};
+
+struct RobotReport {
+  int64_t sent = 0, answered = 0, ok = 0, degraded = 0, lost = 0;
+  std::map<std::string, int64_t> errors;
+  std::vector<double> latencies_ms;
+  double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
+  int64_t scored = 0;
+  int64_t reconnects = 0;
+};
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
+  return v[i];
+}
+
+// Frame k of the ping-pong replay: 0 1 .. n-1 n-2 .. 1 0 1 ..
+size_t PingPong(int64_t k, size_t n) {
+  if (n <= 1) return 0;
+  const int64_t period = 2 * static_cast<int64_t>(n) - 2;
+  const int64_t r = k % period;
+  return static_cast<size_t>(r < static_cast<int64_t>(n) ? r : period - r);
+}
+
+int RunReplay(const ReplayOptions& o) {
+  if (o.robots < 1) throw Error("--robots: must be >= 1");
+  if (!(o.rate_hz > 0)) throw Error("--rate: must be > 0");
+  if (!(o.duration_s > 0)) throw Error("--duration: must be > 0");
+  const Sequence seq = LoadSequence(o.sequence);
+  if (seq.frames.empty()) throw Error(o.sequence + ": the sequence has no frames");
+  const std::vector<std::string> frames = LoadFrameBytes(seq);
+  std::vector<std::optional<Rigid3>> truth;
+  for (const FrameRef& f : seq.frames) truth.push_back(GroundTruthAt(seq, f.timestamp));
+  const std::string prefix = o.prefix.empty() ? "replay-" + std::to_string(getpid()) : o.prefix;
+
+  const ClientOptions client_options = MakeClientOptions(o.service);
+  Client admin(client_options);
+  v1::Model model;
+  grpc::Status s = admin.UploadModel(ModelRequestFromFile(seq.model_path.string()), &model);
+  if (!s.ok()) return ReportError("replay: upload model", s);
+  for (int i = 0; i < o.robots; ++i) {
+    v1::Session session;
+    const std::string id = prefix + "-" + std::to_string(i);
+    admin.DeleteSession(id);  // a previous run's leftover, if any
+    s = admin.CreateSession(SessionRequestFromSequence(seq, id, model.model_id()), &session);
+    if (!s.ok()) return ReportError("replay: create session " + id, s);
+  }
+
+  std::vector<RobotReport> reports(o.robots);
+  std::atomic<int64_t> total_sent{0}, total_answered{0}, total_errors{0};
+  std::atomic<bool> stop{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto end = t0 + std::chrono::milliseconds(static_cast<int64_t>(o.duration_s * 1000));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < o.robots; ++i) {
+    threads.emplace_back([&, i] {
+      RobotReport& rep = reports[i];
+      const std::string id = prefix + "-" + std::to_string(i);
+      Client client(client_options);  // each robot its own channel
+      RobotStreamOptions stream_options;
+      stream_options.max_in_flight = o.max_in_flight;
+      auto stream = client.OpenRobotStream(stream_options);
+      std::mutex mutex;
+      std::map<int64_t, std::chrono::steady_clock::time_point> sent_at;
+      std::thread receiver([&] {
+        for (;;) {
+          v1::Localization r;
+          if (!stream->Next(&r, std::chrono::milliseconds(200))) {
+            std::lock_guard lock(mutex);
+            if (stop && sent_at.empty()) return;
+            if (!stream->status().ok()) return;
+            continue;
+          }
+          const auto now = std::chrono::steady_clock::now();
+          std::lock_guard lock(mutex);
+          auto it = sent_at.find(r.sequence());
+          if (it != sent_at.end()) {
+            rep.latencies_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+            sent_at.erase(it);
+          }
+          ++rep.answered;
+          ++total_answered;
+          if (r.has_error()) {
+            ++rep.errors[StatusCodeName(static_cast<grpc::StatusCode>(r.error().code()))];
+            ++total_errors;
+            continue;
+          }
+          if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
+          if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
+          if (r.status() == v1::TRACK_STATUS_LOST) ++rep.lost;
+          const size_t index = PingPong(r.sequence(), frames.size());
+          if (truth[index]) {
+            const Rigid3 estimate = ToRigid(r.world_from_cam());
+            const double te = PositionDistance(estimate, *truth[index]);
+            rep.sum_t_err += te;
+            rep.max_t_err = std::max(rep.max_t_err, te);
+            rep.sum_r_err += RotationDistanceDeg(estimate, *truth[index]);
+            ++rep.scored;
+          }
+        }
+      });
+      const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
+      // Robots start spread over one period so that they do not send in bursts.
+      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * (double(i) / o.robots));
+      for (int64_t k = 0; std::chrono::steady_clock::now() < end; ++k) {
+        std::this_thread::sleep_until(next);
+        if (std::chrono::steady_clock::now() >= end) break;
+        const size_t index = PingPong(k, frames.size());
+        v1::Frame f;
+        f.set_session_id(id);
+        f.set_sequence(k);
+        f.set_timestamp(seq.frames[index].timestamp);
+        f.mutable_image()->set_encoded(frames[index]);
+        {
+          std::lock_guard lock(mutex);
+          sent_at[k] = std::chrono::steady_clock::now();
+        }
+        if (!stream->Send(std::move(f))) break;
+        ++rep.sent;
+        ++total_sent;
+        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      }
+      stream->WaitAnswered(std::chrono::seconds(10));
+      {
+        std::lock_guard lock(mutex);
+        stop = true;
+        sent_at.clear();
+      }
+      receiver.join();
+      rep.reconnects = stream->stats().reconnects;
+      if (!stream->status().ok()) ++rep.errors[std::string("stream ") + StatusCodeName(stream->status().error_code())];
+      stream->Close();
+    });
+  }
+  // Progress line.
+  std::thread progress([&] {
+    while (!stop) {
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "\r[%5.1fs] sent %lld answered %lld errors %lld   ", t,
+                   static_cast<long long>(total_sent.load()), static_cast<long long>(total_answered.load()),
+                   static_cast<long long>(total_errors.load()));
+      std::fflush(stderr);
+    }
+  });
+  for (auto& t : threads) t.join();
+  stop = true;
+  progress.join();
+  std::fprintf(stderr, "\n");
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::vector<double> all;
+  std::map<std::string, int64_t> errors;
+  int64_t sent = 0, answered = 0;
+  nlohmann::json robots = nlohmann::json::array();
+  for (int i = 0; i < o.robots; ++i) {
+    const RobotReport& r = reports[i];
+    all.insert(all.end(), r.latencies_ms.begin(), r.latencies_ms.end());
+    for (auto& [k, v] : r.errors) errors[k] += v;
+    sent += r.sent;
+    answered += r.answered;
+    robots.push_back({{"session", prefix + "-" + std::to_string(i)},
+                      {"sent", r.sent},
+                      {"answered", r.answered},
+                      {"ok", r.ok},
+                      {"degraded", r.degraded},
+                      {"lost", r.lost},
+                      {"scored", r.scored},
+                      {"mean_translation_error_m", r.scored ? r.sum_t_err / r.scored : 0.0},
+                      {"max_translation_error_m", r.max_t_err},
+                      {"mean_rotation_error_deg", r.scored ? r.sum_r_err / r.scored : 0.0},
+                      {"reconnects", r.reconnects}});
+  }
+  nlohmann::json j = {{"robots", o.robots},
+                      {"rate_hz", o.rate_hz},
+                      {"duration_s", elapsed},
+                      {"frames_sent", sent},
+                      {"frames_answered", answered},
+                      {"throughput_fps", answered / elapsed},
+                      {"latency_ms",
+                       {{"p50", Percentile(all, 0.50)},
+                        {"p95", Percentile(all, 0.95)},
+                        {"p99", Percentile(all, 0.99)},
+                        {"max", all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())}}},
+                      {"errors", errors},
+                      {"per_robot", robots}};
+  if (!o.keep) {
+    for (int i = 0; i < o.robots; ++i) admin.DeleteSession(prefix + "-" + std::to_string(i));
+  }
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("robots %d at %.1f Hz for %.1f s: sent %lld, answered %lld, %.1f frames/s\n", o.robots, o.rate_hz,
+                elapsed, static_cast<long long>(sent), static_cast<long long>(answered), answered / elapsed);
+    std::printf("latency ms: p50 %.1f  p95 %.1f  p99 %.1f  max %.1f\n", Percentile(all, 0.5), Percentile(all, 0.95),
+                Percentile(all, 0.99), all.empty() ? 0.0 : *std::max_element(all.begin(), all.end()));
+    std::printf("errors:%s\n", errors.empty() ? " none" : "");
+    for (auto& [k, v] : errors) std::printf("  %s %lld\n", k.c_str(), static_cast<long long>(v));
+    for (const auto& r : robots) {
+      std::printf("  %-24s answered %-6lld ok %-6lld lost %-5lld t err mean %.4f m max %.4f m, r err mean %.3f deg\n",
+                  r["session"].get<std::string>().c_str(), r["answered"].get<long long>(), r["ok"].get<long long>(),
+                  r["lost"].get<long long>(), r["mean_translation_error_m"].get<double>(),
+                  r["max_translation_error_m"].get<double>(), r["mean_rotation_error_deg"].get<double>());
+    }
+  }
+  return errors.empty() && answered == sent ? kExitOk : kExitFailed;
+}
+
+const bool kRegistered = RegisterCommand([](CLI::App& app) {
+  auto* sub = app.add_subcommand("replay", "load test: N robots replay a sequence against the server");
+  auto o = std::make_shared<ReplayOptions>();
+  AddServiceFlags(sub, &o->service);
+  sub->add_option("--sequence", o->sequence, "sequence directory or manifest")->required();
+  sub->add_option("--robots", o->robots, "concurrent robots")->capture_default_str();
+  sub->add_option("--rate", o->rate_hz, "frames per second per robot")->capture_default_str();
+  sub->add_option("--duration", o->duration_s, "seconds")->capture_default_str();
+  sub->add_option("--prefix", o->prefix, "session id prefix (default replay-<pid>)");
+  sub->add_option("--max-in-flight", o->max_in_flight, "unanswered frames per robot")->capture_default_str();
+  sub->add_flag("--keep", o->keep, "keep the sessions afterwards");
+  sub->add_flag("--json", o->json, "JSON report");
+  return Command{sub, [o] { return RunReplay(*o); }};
+});
+
+}  // namespace
+}  // namespace ulysse::cli

@@ -1,0 +1,368 @@
+#include "ulysse/client.h"
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+
+namespace ulysse {
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace {
+
+// load("relative/path.cao") directives of a .cao text, in order.
+std::vector<std::string> CaoIncludes(const std::string& text) {
+  static const std::regex kLoad(R"(load\s*\(\s*\"([^\"]+)\"\s*\))");
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::smatch m;
+    if (std::regex_search(line, m, kLoad)) out.push_back(m[1]);
+  }
+  return out;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+v1::UploadModelRequest ModelRequestFromFile(const std::string& path, const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path main(path);
+  v1::UploadModelRequest request;
+  request.set_name(name.empty() ? main.stem().string() : name);
+  const std::string ext = Lower(main.extension().string());
+  auto* first = request.add_files();
+  first->set_path(main.filename().string());
+  first->set_content(ReadFileBytes(path));
+  if (ext == ".obj") {
+    request.set_format(v1::MODEL_FORMAT_OBJ);
+    return request;
+  }
+  if (ext != ".cao") throw std::runtime_error(path + ": a model is a .cao or an .obj file");
+  request.set_format(v1::MODEL_FORMAT_CAO);
+  // Includes are relative to the including file; names are relative to the
+  // main file's folder (as the server resolves them).
+  std::set<std::string> seen{first->path()};
+  std::vector<std::pair<fs::path, std::string>> todo{{fs::path(first->path()), first->content()}};
+  while (!todo.empty()) {
+    auto [rel, text] = todo.back();
+    todo.pop_back();
+    for (const std::string& inc : CaoIncludes(text)) {
+      const fs::path inc_rel = (rel.parent_path() / inc).lexically_normal();
+      if (!seen.insert(inc_rel.generic_string()).second) continue;
+      const fs::path on_disk = main.parent_path() / inc_rel;
+      auto* f = request.add_files();
+      f->set_path(inc_rel.generic_string());
+      f->set_content(ReadFileBytes(on_disk.string()));
+      todo.emplace_back(inc_rel, f->content());
+    }
+  }
+  return request;
+}
+
+Client::Client(ClientOptions options) : options_(std::move(options)) {
+  std::shared_ptr<grpc::ChannelCredentials> creds;
+  const bool tls = options_.tls || !options_.tls_root_ca_pem.empty() || !options_.tls_client_cert_pem.empty();
+  if (tls) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = options_.tls_root_ca_pem;
+    ssl.pem_cert_chain = options_.tls_client_cert_pem;
+    ssl.pem_private_key = options_.tls_client_key_pem;
+    creds = grpc::SslCredentials(ssl);
+  } else {
+    creds = grpc::InsecureChannelCredentials();
+  }
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, static_cast<int>(options_.keepalive_time.count()));
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, static_cast<int>(options_.keepalive_timeout.count()));
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  args.SetMaxReceiveMessageSize(options_.max_message_bytes);
+  args.SetMaxSendMessageSize(options_.max_message_bytes);
+  // Reconnect quickly after a server restart.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
+  if (!options_.tls_server_name.empty()) args.SetSslTargetNameOverride(options_.tls_server_name);
+  channel_ = grpc::CreateCustomChannel(options_.target, creds, args);
+  stub_ = std::make_shared<v1::Localizer::Stub>(channel_);
+}
+
+void Client::Prepare(grpc::ClientContext* context, bool with_deadline) const {
+  if (!options_.token.empty()) context->AddMetadata("authorization", "Bearer " + options_.token);
+  if (with_deadline) context->set_deadline(std::chrono::system_clock::now() + options_.deadline);
+}
+
+#define ULYSSE_UNARY(call, request, response) \
+  grpc::ClientContext context;                 \
+  Prepare(&context);                           \
+  return stub_->call(&context, request, response)
+
+grpc::Status Client::UploadModel(const v1::UploadModelRequest& request, v1::Model* model) {
+  ULYSSE_UNARY(UploadModel, request, model);
+}
+grpc::Status Client::GetModel(const std::string& model_id, v1::Model* model) {
+  v1::GetModelRequest request;
+  request.set_model_id(model_id);
+  ULYSSE_UNARY(GetModel, request, model);
+}
+grpc::Status Client::CreateSession(const v1::CreateSessionRequest& request, v1::Session* session) {
+  ULYSSE_UNARY(CreateSession, request, session);
+}
+grpc::Status Client::GetSession(const std::string& session_id, v1::Session* session) {
+  v1::GetSessionRequest request;
+  request.set_session_id(session_id);
+  ULYSSE_UNARY(GetSession, request, session);
+}
+grpc::Status Client::ListSessions(int page_size, const std::string& page_token, v1::ListSessionsResponse* response) {
+  v1::ListSessionsRequest request;
+  request.set_page_size(page_size);
+  request.set_page_token(page_token);
+  ULYSSE_UNARY(ListSessions, request, response);
+}
+grpc::Status Client::DeleteSession(const std::string& session_id) {
+  v1::DeleteSessionRequest request;
+  request.set_session_id(session_id);
+  v1::DeleteSessionResponse response;
+  ULYSSE_UNARY(DeleteSession, request, &response);
+}
+grpc::Status Client::ResetPose(const v1::ResetPoseRequest& request, v1::Session* session) {
+  ULYSSE_UNARY(ResetPose, request, session);
+}
+grpc::Status Client::GetOverlay(const std::string& session_id, v1::Overlay* overlay) {
+  v1::GetOverlayRequest request;
+  request.set_session_id(session_id);
+  ULYSSE_UNARY(GetOverlay, request, overlay);
+}
+grpc::Status Client::LocalizeFrame(const v1::Frame& frame, v1::Localization* result) {
+  ULYSSE_UNARY(LocalizeFrame, frame, result);
+}
+#undef ULYSSE_UNARY
+
+grpc::Status Client::Health(const std::string& service, bool* serving) {
+  auto stub = grpc::health::v1::Health::NewStub(channel_);
+  grpc::ClientContext context;
+  Prepare(&context);
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  grpc::health::v1::HealthCheckResponse response;
+  grpc::Status s = stub->Check(&context, request, &response);
+  *serving = s.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+  return s;
+}
+
+std::unique_ptr<RobotStream> Client::OpenRobotStream(const RobotStreamOptions& options) {
+  auto prepare = [this](grpc::ClientContext* c) { Prepare(c, /*with_deadline=*/false); };
+  return std::unique_ptr<RobotStream>(new RobotStream(channel_, stub_, prepare, options));
+}
+
+// ---------------------------------------------------------------- RobotStream
+
+namespace {
+bool Retryable(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::INTERNAL:
+    case grpc::StatusCode::UNKNOWN:
+    case grpc::StatusCode::ABORTED:
+    case grpc::StatusCode::CANCELLED:
+      return true;
+    default:
+      return false;
+  }
+}
+}  // namespace
+
+RobotStream::RobotStream(std::shared_ptr<grpc::Channel> channel, std::shared_ptr<v1::Localizer::Stub> stub,
+                         std::function<void(grpc::ClientContext*)> prepare, RobotStreamOptions options)
+    : channel_(std::move(channel)), stub_(std::move(stub)), prepare_(std::move(prepare)), options_(options) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+RobotStream::~RobotStream() { Close(); }
+
+bool RobotStream::Send(v1::Frame frame) {
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [&] {
+    return failed_ || closing_ || static_cast<int>(unanswered_.size()) < options_.max_in_flight;
+  });
+  if (failed_ || closing_) return false;
+  unanswered_.push_back(std::move(frame));
+  ++stats_.sent;
+  cv_.notify_all();
+  return true;
+}
+
+bool RobotStream::Next(v1::Localization* result, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  cv_.wait_for(lock, timeout, [&] { return !results_.empty() || failed_ || closing_; });
+  if (results_.empty()) return false;
+  *result = std::move(results_.front());
+  results_.pop_front();
+  return true;
+}
+
+bool RobotStream::WaitAnswered(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return cv_.wait_for(lock, timeout, [&] { return unanswered_.empty() || failed_; }) && unanswered_.empty();
+}
+
+void RobotStream::Close() {
+  {
+    std::lock_guard lock(mutex_);
+    if (closing_ && !thread_.joinable()) return;
+    closing_ = true;
+    if (context_) context_->TryCancel();
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+grpc::Status RobotStream::status() const {
+  std::lock_guard lock(mutex_);
+  return status_;
+}
+
+RobotStreamStats RobotStream::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+void RobotStream::Run() {
+  auto backoff = options_.reconnect_initial;
+  auto last_success = std::chrono::steady_clock::now();
+  bool first = true;
+  for (;;) {
+    {
+      std::lock_guard lock(mutex_);
+      if (closing_) return;
+    }
+    // Wait for the server (it may be restarting), a backoff step at a time.
+    if (!channel_->WaitForConnected(std::chrono::system_clock::now() + backoff)) {
+      if (std::chrono::steady_clock::now() - last_success > options_.give_up) {
+        std::lock_guard lock(mutex_);
+        failed_ = true;
+        status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "gave up: cannot connect to the server");
+        cv_.notify_all();
+        return;
+      }
+      backoff = std::min(options_.reconnect_max, backoff * 2);
+      continue;
+    }
+    grpc::ClientContext context;
+    prepare_(&context);
+    {
+      std::lock_guard lock(mutex_);
+      if (closing_) return;
+      context_ = &context;
+      if (!first) {
+        ++stats_.reconnects;
+        stats_.resent += static_cast<int64_t>(written_on_connection_);
+      }
+      written_on_connection_ = 0;
+    }
+    first = false;
+    auto rw = stub_->Localize(&context);
+    std::atomic<bool> reader_done{false};
+    std::atomic<bool> got_reply{false};
+    std::thread reader([&] {
+      v1::Localization r;
+      while (rw->Read(&r)) {
+        got_reply = true;
+        std::lock_guard lock(mutex_);
+        // Results come in write order; match by sequence to be safe.
+        while (!unanswered_.empty() && unanswered_.front().sequence() != r.sequence()) {
+          unanswered_.pop_front();
+          if (written_on_connection_ > 0) --written_on_connection_;
+        }
+        if (!unanswered_.empty()) {
+          unanswered_.pop_front();
+          if (written_on_connection_ > 0) --written_on_connection_;
+        }
+        ++stats_.answered;
+        results_.push_back(std::move(r));
+        cv_.notify_all();
+      }
+      reader_done = true;
+      std::lock_guard lock(mutex_);
+      cv_.notify_all();
+    });
+    // Writer: everything unanswered, in order, then new frames as they come.
+    bool write_failed = false;
+    for (;;) {
+      v1::Frame next;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [&] { return closing_ || reader_done || written_on_connection_ < unanswered_.size(); });
+        if (closing_ || reader_done) break;
+        next = unanswered_[written_on_connection_];
+        ++written_on_connection_;
+        ++stats_.written;
+      }
+      if (!rw->Write(next)) {
+        write_failed = true;
+        break;
+      }
+    }
+    bool closing;
+    {
+      std::lock_guard lock(mutex_);
+      closing = closing_;
+    }
+    if (closing) {
+      rw->WritesDone();
+      context.TryCancel();
+    } else if (write_failed) {
+      context.TryCancel();
+    }
+    reader.join();
+    const grpc::Status s = rw->Finish();
+    {
+      std::lock_guard lock(mutex_);
+      context_ = nullptr;
+      if (closing_) return;
+    }
+    if (got_reply) {
+      last_success = std::chrono::steady_clock::now();
+      backoff = options_.reconnect_initial;
+    }
+    if (!Retryable(s.error_code()) && !s.ok()) {
+      std::lock_guard lock(mutex_);
+      failed_ = true;
+      status_ = s;
+      cv_.notify_all();
+      return;
+    }
+    if (std::chrono::steady_clock::now() - last_success > options_.give_up) {
+      std::lock_guard lock(mutex_);
+      failed_ = true;
+      status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                             "gave up reconnecting: " + (s.ok() ? std::string("stream ended") : s.error_message()));
+      cv_.notify_all();
+      return;
+    }
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, backoff, [&] { return closing_; });
+    backoff = std::min(options_.reconnect_max, backoff * 2);
+  }
+}
+
+}  // namespace ulysse
