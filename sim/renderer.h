@@ -41,7 +41,7 @@ struct RenderOptions {
   double floor_seam_darkening = 0.25;
   double background = 0.08;  // where no face is hit (0..1)
   // Image formation.
-  int supersample = 2;        // canvas pixels per ideal pixel and axis (anti-aliasing)
+  int supersample = 1;        // canvas pixels per ideal pixel and axis (2: anti-aliased, ~4x slower)
   double blur_sigma_px = 0.7;  // Gaussian blur of the optics; 0 = none
   double noise_sigma = 2.0;    // sensor noise, gray levels (0..255); 0 = none
   std::uint64_t seed = 1;      // albedo and texture; the noise of frame k uses seed and k

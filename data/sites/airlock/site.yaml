@@ -23,11 +23,11 @@ path:
   frame_period: 0.5  # s per frame
   # [x, z, heading_deg]; heading 0 looks along -z (at the door), > 0 turns to +x.
   waypoints:
-    - [-0.9, 3.7, 8]
-    - [-0.1, 3.1, -4]
-    - [0.8, 2.6, -16]
-    - [0.2, 2.1, -3]
-    - [-0.6, 2.6, 10]
+    - [-0.9, 3.8, 8]
+    - [-0.1, 3.3, -4]
+    - [0.8, 2.9, -16]
+    - [0.1, 2.5, -3]
+    - [-0.7, 2.9, 10]
 lighting:
   direction: [0.4, -1.0, -0.5]   # the direction light travels
   ambient: 0.45
