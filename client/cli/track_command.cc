@@ -300,6 +300,13 @@ int RunTrack(const TrackOptions& o) {
                          {"attitude", {{"rx_deg", r.attitude.rx_deg}, {"ry_deg", r.attitude.ry_deg},
                                        {"rz_deg", r.attitude.rz_deg}, {"tx", r.attitude.tx},
                                        {"ty", r.attitude.ty}, {"tz", r.attitude.tz}}}};
+    nlohmann::json edges = nlohmann::json::array();
+    for (const MatchedEdge& m : r.matched) {
+      edges.push_back({{"edge", m.edge_id}, {"points", {m.point_i, m.point_j}},
+                       {"segment", {m.segment.p1.x(), m.segment.p1.y(), m.segment.p2.x(), m.segment.p2.y()}},
+                       {"residual_px", m.residual_px}});
+    }
+    fj["matched_edges"] = edges;
     if (te) {
       fj["t_err_m"] = *te;
       fj["r_err_deg"] = *re;

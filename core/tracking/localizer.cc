@@ -252,7 +252,23 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
       o.compute_covariance = final_round;
       return EstimateLinePose(lines, camera_, start, o);
     };
-    const M4LoopResult r = RunM4Loop(world_from_cam_start.Inverse(), match, solve, loop);
+    M4LoopResult r = RunM4Loop(world_from_cam_start.Inverse(), match, solve, loop);
+    if (r.ok && cfg.m4.reject_residual_px > 0 &&
+        r.summary.residuals_px.size() == r.matches.size() && !r.matches.empty()) {
+      std::vector<double> sorted = r.summary.residuals_px;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      const double limit =
+          std::max(cfg.m4.reject_residual_px, cfg.m4.reject_median_scale * sorted[sorted.size() / 2]);
+      std::vector<M4Match> kept;
+      for (size_t i = 0; i < r.matches.size(); ++i) {
+        if (r.summary.residuals_px[i] <= limit) kept.push_back(r.matches[i]);
+      }
+      if (kept.size() < r.matches.size() && static_cast<int>(kept.size()) >= loop.min_matches) {
+        r.summary = solve(kept, r.cam_from_world, true);
+        if (r.summary.cam_from_world.IsFinite()) r.cam_from_world = r.summary.cam_from_world;
+        r.matches = std::move(kept);
+      }
+    }
     e.rounds = r.rounds;
     e.visible = visible_count;
     if (!r.ok || r.matches.empty() || !r.cam_from_world.IsFinite()) {

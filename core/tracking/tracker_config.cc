@@ -199,6 +199,8 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("m4.coarse_distance_scale", ULYSSE_REF(double, m4.coarse_distance_scale), 1, false));
     f.push_back(Bool("m4.check_gradient", ULYSSE_REF(bool, m4.check_gradient)));
     f.push_back(Bool("m4.planar", ULYSSE_REF(bool, m4.planar)));
+    f.push_back(Dbl("m4.reject_residual_px", ULYSSE_REF(double, m4.reject_residual_px), 0, false));
+    f.push_back(Dbl("m4.reject_median_scale", ULYSSE_REF(double, m4.reject_median_scale), 1, false));
     f.push_back(Int("m4.iterations_per_round", ULYSSE_REF(int, m4.iterations_per_round), 1));
     f.push_back(Int("m4.max_rounds", ULYSSE_REF(int, m4.max_rounds), 1));
     f.push_back(Enum<RobustLoss>("m4.loss", ULYSSE_REF(RobustLoss, m4.loss),

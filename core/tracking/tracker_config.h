@@ -65,6 +65,12 @@ struct M4Options {
   double coarse_distance_scale = 3.0;
   bool check_gradient = true;        // gradient similar to the previous step's match (M3's test)
   bool planar = true;                // planar M2 when the motion is planar (not on init)
+  // Not in the paper: after the loop, matches whose residual exceeds
+  // max(reject_residual_px, reject_median_scale * median residual) are dropped
+  // and M2 runs once more (clutter lines caught within max_distance_px).
+  // reject_residual_px 0 disables it.
+  double reject_residual_px = 2.0;
+  double reject_median_scale = 3.0;
   int iterations_per_round = 5;      // M2 iterations between re-matchings (paper: 5)
   int max_rounds = 10;               // safety cap; normally stops when the match count is stable
   RobustLoss loss = RobustLoss::kHuber;
