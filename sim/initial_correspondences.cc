@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 
+#include "core/scene/edge_selection.h"
 #include "core/scene/visibility.h"
 
 namespace ulysse::sim {
@@ -93,36 +94,18 @@ std::vector<Correspondence> SelectInitialCorrespondences(const SiteModel& model,
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& x, const Candidate& y) { return x.length > y.length; });
 
-  // Greedy: long, far from those chosen, and of a new direction.
-  const double diagonal = std::hypot(camera.width, camera.height);
+  // Long, spread, and along several 3D directions (parallel triplets are degenerate for M1).
+  std::vector<EdgeCandidate> spread_candidates;
+  for (const Candidate& c : candidates) {
+    const ModelEdge& e = model.edges[c.edge_id];
+    spread_candidates.push_back(
+        {c.edge_id, c.a, c.b, (model.vertices[e.v2] - model.vertices[e.v1]).normalized()});
+  }
+  EdgeSelectionOptions selection;
+  selection.count = options.count;
   std::vector<Candidate> chosen;
-  std::vector<bool> used(candidates.size(), false);
-  while (static_cast<int>(chosen.size()) < options.count) {
-    int best = -1;
-    double best_score = -1;
-    for (size_t k = 0; k < candidates.size(); ++k) {
-      const Candidate& c = candidates[k];
-      if (used[k]) continue;
-      bool same_edge = false;
-      double spread = 1.0, novelty = 1.0;
-      const Vector2 mid = 0.5 * (c.a + c.b);
-      const Vector2 dir = (c.b - c.a).normalized();
-      for (const Candidate& o : chosen) {
-        same_edge |= o.edge_id == c.edge_id;
-        spread = std::min(spread, (0.5 * (o.a + o.b) - mid).norm() / (0.5 * diagonal));
-        const double cos_angle = std::abs(dir.dot((o.b - o.a).normalized()));
-        if (cos_angle > std::cos(Deg2Rad(15))) novelty = std::min(novelty, 0.7);
-      }
-      if (same_edge) continue;
-      const double score = (c.length / candidates[0].length) * (0.3 + spread) * novelty;
-      if (score > best_score) {
-        best_score = score;
-        best = static_cast<int>(k);
-      }
-    }
-    if (best < 0) break;
-    used[best] = true;
-    chosen.push_back(candidates[best]);
+  for (int k : SelectSpreadEdges(spread_candidates, std::hypot(camera.width, camera.height), selection)) {
+    chosen.push_back(candidates[k]);
   }
 
   std::mt19937_64 rng(options.seed * 0x9e3779b97f4a7c15ULL + 0x1417);

@@ -2,6 +2,7 @@
 // also write the visible edges at that pose as init.yaml correspondences
 // (projections with optional pixel noise), for tests and experiments.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -11,6 +12,7 @@
 #include "client/cli/commands.h"
 #include "core/base/error.h"
 #include "core/io/sequence.h"
+#include "core/scene/edge_selection.h"
 #include "core/scene/visibility.h"
 #include "core/viz/overlay.h"
 
@@ -74,21 +76,29 @@ int RunProject(const ProjectOptions& o) {
     std::printf("wrote %s\n", o.out.c_str());
   }
   if (!o.correspondences_out.empty()) {
-    // The longest piece of each edge, longest edges first.
-    std::vector<VisibleEdge> pieces;
+    // The longest piece of each edge; then long, spread edges of several directions.
+    std::vector<VisibleEdge> longest;
     for (const VisibleEdge& v : visible) {
-      auto it = std::find_if(pieces.begin(), pieces.end(),
+      auto it = std::find_if(longest.begin(), longest.end(),
                              [&](const VisibleEdge& p) { return p.edge_id == v.edge_id; });
-      if (it == pieces.end()) {
-        pieces.push_back(v);
+      if (it == longest.end()) {
+        longest.push_back(v);
       } else if ((v.p2 - v.p1).norm() > (it->p2 - it->p1).norm()) {
         *it = v;
       }
     }
-    std::sort(pieces.begin(), pieces.end(), [](const VisibleEdge& a, const VisibleEdge& b) {
-      return (a.p2 - a.p1).norm() > (b.p2 - b.p1).norm();
-    });
-    if (o.max_edges > 0 && int(pieces.size()) > o.max_edges) pieces.resize(o.max_edges);
+    std::vector<EdgeCandidate> candidates;
+    for (const VisibleEdge& v : longest) {
+      const ModelEdge& e = seq.model.edges[v.edge_id];
+      candidates.push_back(
+          {v.edge_id, v.p1, v.p2, (seq.model.vertices[e.v2] - seq.model.vertices[e.v1]).normalized()});
+    }
+    EdgeSelectionOptions selection;
+    selection.count = o.max_edges > 0 ? o.max_edges : int(candidates.size());
+    std::vector<VisibleEdge> pieces;
+    for (int k : SelectSpreadEdges(candidates, std::hypot(seq.camera.width, seq.camera.height), selection)) {
+      pieces.push_back(longest[k]);
+    }
     std::mt19937 rng(o.seed);
     std::normal_distribution<double> noise(0.0, o.noise_px);
     std::vector<Correspondence> out;
@@ -127,7 +137,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
                   "write the visible edges at the pose as init.yaml correspondences");
   sub->add_option("--noise", o->noise_px, "pixel noise (sigma) on written correspondences")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--max-edges", o->max_edges, "keep the N longest edges (0: all)")
+  sub->add_option("--max-edges", o->max_edges,
+                  "keep N long, spread edges of several directions (0: all)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", o->seed, "random seed of the noise");
   return Command{sub, [o] { return RunProject(*o); }};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/estimators/p3l_parallel.h"
 #include "core/estimators/p3l_polynomial.h"
 
 namespace ulysse {
@@ -117,12 +118,20 @@ int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
     v[i] = problem.directions[i] / nv;
     n[i] = problem.plane_normals[i] / nn;
   }
+  // Parallel pairs: all three parallel is degenerate (the rotation about their
+  // direction is free); exactly one pair has its own closed form.
   const double min_sin = std::sin(options.min_direction_angle_rad);
+  int parallel_pairs = 0, pair_i = -1, pair_j = -1;
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j) {
-      if (v[i].cross(v[j]).norm() < min_sin) return degenerate("parallel model directions");
+      if (v[i].cross(v[j]).norm() < min_sin) {
+        ++parallel_pairs;
+        pair_i = i;
+        pair_j = j;
+      }
     }
   }
+  if (parallel_pairs > 1) return degenerate("all three model directions are parallel");
   Matrix3 N;
   N << n[0].transpose(), n[1].transpose(), n[2].transpose();
   if (std::abs(N.determinant()) < options.min_plane_triple_product) {
@@ -131,6 +140,13 @@ int SolveP3L(const P3LProblem& problem, const P3LOptions& options,
         "translation undetermined");
   }
   const Matrix3 N_inv = N.inverse();
+  if (parallel_pairs == 1) {
+    const int k = 3 - pair_i - pair_j;
+    if (SolveP3LTwoParallel(problem, v, n, pair_i, pair_j, k, N_inv, cam_from_world) < 0) {
+      return degenerate("two parallel model directions on one image line: direction undetermined");
+    }
+    return static_cast<int>(cam_from_world->size());
+  }
 
   const Matrix3 Rc = FrameWithThirdAxis(n[0]);  // n_0 -> e_z
   Matrix3 Rw = FrameWithThirdAxis(v[0]);        // v_0 -> e_z, then permute to e_x

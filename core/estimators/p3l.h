@@ -28,8 +28,9 @@ int SolveP3L(const P3LProblem& problem, std::vector<Rigid3>* cam_from_world,
 
 // Tolerances of SolveP3L; the overload without options uses these defaults.
 struct P3LOptions {
-  // Two model directions closer than this angle (rad) are parallel: the
-  // rotation constraints then lose rank and the triplet is degenerate.
+  // Two model directions closer than this angle (rad) are parallel: one
+  // parallel pair is solved in closed form (p3l_parallel.h); three parallel
+  // directions are degenerate.
   double min_direction_angle_rad = 1e-6;
   // |n1 . (n2 x n3)| below this: the interpretation planes (nearly) share a
   // line, the translation is not determined.

@@ -241,6 +241,45 @@ TEST(P3L, OrthogonalEdgesOfABox) {
   EXPECT_GE(found, kTrials * 0.995);
 }
 
+// Two parallel edges and a third (a door jamb pair and a lintel): solved in
+// closed form, the truth among the solutions.
+TEST(P3L, TwoParallelEdgesAndAThird) {
+  std::mt19937 rng(35);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Camera cam = DefaultSyntheticCamera();
+  std::vector<Rigid3> solutions;
+  int found = 0, solved = 0;
+  const int kTrials = 2000;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Rigid3 world_from_cam(RandomRotation(rng), Vector3(u(rng), u(rng), u(rng)));
+    const Rigid3 cam_from_world = world_from_cam.Inverse();
+    // Lines placed in front of the camera, in the camera frame, then mapped to the world.
+    auto in_front = [&](double depth) {
+      return world_from_cam * Vector3(0.6 * u(rng), 0.5 * u(rng), depth + 0.5 * u(rng));
+    };
+    const Vector3 shared = Vector3(u(rng), u(rng), u(rng)).normalized();
+    Vector3 other = Vector3(u(rng), u(rng), u(rng)).normalized();
+    if (other.cross(shared).norm() < 0.2) other = shared.unitOrthogonal();
+    const Vector3 dirs[3] = {shared, shared, other};
+    std::array<LineMatch, 3> m;
+    for (int i = 0; i < 3; ++i) {
+      const Vector3 c = in_front(4.0);
+      m[i].P1 = c - 0.5 * dirs[i];
+      m[i].P2 = c + 0.5 * dirs[i];
+      m[i].s1 = cam.ProjectIdeal(cam_from_world * m[i].P1);
+      m[i].s2 = cam.ProjectIdeal(cam_from_world * m[i].P2);
+    }
+    const int n = SolveP3L(MakeP3LProblem(cam, m), &solutions);
+    if (n < 0) continue;  // e.g. both parallel lines on (nearly) one image line
+    ++solved;
+    EXPECT_LE(n, 4);
+    found += BestRelativeError(solutions, cam_from_world) < 1e-6;
+  }
+  std::printf("P3L two parallel: truth found in %d of %d solved (%d trials)\n", found, solved, kTrials);
+  EXPECT_GE(solved, kTrials * 0.99);
+  EXPECT_GE(found, solved * 0.995);
+}
+
 TEST(P3L, NoisySegmentsGiveAPoseNearTheTruth) {
   std::mt19937 rng(33);
   SyntheticLineOptions o;
@@ -284,11 +323,18 @@ TEST(P3L, DegenerateConfigurationsReturnMinusOne) {
     EXPECT_FALSE(why.empty()) << what;
   };
 
-  // Two parallel model edges.
+  // Three parallel model edges: the rotation about their direction is free.
   expect_degenerate({match({-1, 0, 4}, {1, 0, 4}), match({-1, 1, 5}, {1, 1, 5}),
-                     match({0, -1, 3}, {0.5, 1, 6})},
+                     match({-1, -1, 3}, {1, -1, 3})},
                     "parallel");
   EXPECT_NE(why.find("parallel"), std::string::npos);
+
+  // Two parallel edges on one image line: their common direction is unknown.
+  expect_degenerate({match({-1, 0, 4}, {1, 0, 4}), match({-1, 0, 6}, {1, 0, 6}),
+                     match({0, -1, 3}, {0.5, 1, 6})},
+                    "parallel on one image line");
+  // (the planes coincide, so the translation check reports it first)
+  EXPECT_NE(why.find("line"), std::string::npos);
 
   // Three edges through a common point (a corner): concurrent image lines, the
   // interpretation planes share the ray to the corner.
@@ -321,13 +367,18 @@ TEST(P3L, DegenerateConfigurationsReturnMinusOne) {
   expect_degenerate({nan_match, match({-1, 1, 5}, {1, -1, 5}), match({0, -1, 3}, {0.5, 1, 6})},
                     "nan");
 
-  // Nearly parallel within the tolerance given in the options.
+  // Three directions within the tolerance given in the options count as parallel.
   P3LOptions strict;
   strict.min_direction_angle_rad = Deg2Rad(2);
+  const std::array<LineMatch, 3> three_near_parallel{match({-1, 0, 4}, {1, 0, 4}),
+                                                     match({-1, 1, 5}, {1, 1.03, 5}),
+                                                     match({-1, -1, 3}, {1, -0.98, 3})};
+  EXPECT_EQ(SolveP3L(MakeP3LProblem(cam, three_near_parallel), strict, &solutions, &why), -1);
+  EXPECT_GE(SolveP3L(MakeP3LProblem(cam, three_near_parallel), &solutions, &why), 0);
+  // Two nearly parallel: the general solver finds the truth exactly.
   const std::array<LineMatch, 3> near_parallel{match({-1, 0, 4}, {1, 0, 4}),
                                                match({-1, 1, 5}, {1, 1.03, 5}),
                                                match({0, -1, 3}, {0.5, 1, 6})};
-  EXPECT_EQ(SolveP3L(MakeP3LProblem(cam, near_parallel), strict, &solutions, &why), -1);
   EXPECT_GE(SolveP3L(MakeP3LProblem(cam, near_parallel), &solutions, &why), 0);
   EXPECT_TRUE(why.empty());
   double best = 1e9;  // the truth is the identity, with a zero translation
