@@ -365,8 +365,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
     };
     std::vector<Triplet> triplets;
     const int ne = static_cast<int>(cands.size());
-    // M1 needs three pairwise non-parallel model lines: skip the other edge
-    // triplets before expanding their candidates.
+    // M1 is degenerate only when all three model lines are parallel (one
+    // parallel pair has its own closed form): skip those edge triplets before
+    // expanding their candidates.
     std::vector<Vector3> dir(ne);
     for (int a = 0; a < ne; ++a) {
       dir[a] = (cands[a].front().match.P2 - cands[a].front().match.P1).normalized();
@@ -375,9 +376,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
     auto parallel = [&](int a, int b) { return dir[a].cross(dir[b]).norm() < sin_min; };
     for (int a = 0; a < ne; ++a)
       for (int b = a + 1; b < ne; ++b) {
-        if (parallel(a, b)) continue;
         for (int c = b + 1; c < ne; ++c) {
-          if (parallel(a, c) || parallel(b, c)) continue;
+          if (parallel(a, b) && parallel(a, c)) continue;
           for (const auto& ca : cands[a])
             for (const auto& cb : cands[b])
               for (const auto& cc : cands[c])
@@ -406,19 +406,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
           problem.plane_normals[1].cross(problem.plane_normals[2])));
       if (triple < cfg.m3.min_plane_triple_product) continue;
       ++solved;
-      int n = SolveP3L(problem, &solutions);
-      if (n == 0) {
-        // Workaround: the M1 solver returns no solution at all for mutually
-        // orthogonal model lines (box corners, rooms), which are most triplets
-        // of a rectilinear site. Tilting one direction by 1 mrad gives
-        // solutions within about that of the exact ones, plenty for a vote
-        // that M4 refines.
-        P3LProblem tilted = problem;
-        const Vector3& v = tilted.directions[0];
-        const Vector3 axis = v.cross(std::abs(v.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY()).normalized();
-        tilted.directions[0] = AxisAngle(axis, 1e-3) * v;
-        n = SolveP3L(tilted, &solutions);
-      }
+      const int n = SolveP3L(problem, &solutions);
       if (n <= 0) continue;
       for (const Rigid3& cam_from_world : solutions) {
         if (!cam_from_world.IsFinite()) continue;

@@ -42,7 +42,8 @@ struct M3Options {
   double lost_bounds_scale = 2.0;   // bounds are widened by this factor after LOST
   int max_triplets = 400;           // triplets solved at most per step
   int max_edges = 16;               // edges (by best candidate score) that form triplets
-  double min_line_angle_deg = 5;    // triplets need pairwise non-parallel model lines...
+  double min_line_angle_deg = 5;    // model lines closer than this are parallel; triplets of
+                                    // three parallel lines are skipped (degenerate for M1)...
   double min_plane_triple_product = 0.02;  // ...and non-concurrent image lines (|n1.(n2 x n3)|)
   int early_stop_votes = 12;        // stop once the peak has this many votes...
   double early_stop_ratio = 2.0;    // ...and this many times the runner-up's
