@@ -6,13 +6,12 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
-#include <random>
 
 #include "client/cli/cli_util.h"
 #include "client/cli/commands.h"
 #include "core/base/error.h"
 #include "core/io/sequence.h"
-#include "core/scene/edge_selection.h"
+#include "core/estimators/correspondence_matches.h"
 #include "core/scene/visibility.h"
 #include "core/viz/overlay.h"
 
@@ -76,47 +75,8 @@ int RunProject(const ProjectOptions& o) {
     std::printf("wrote %s\n", o.out.c_str());
   }
   if (!o.correspondences_out.empty()) {
-    // The longest piece of each edge; then long, spread edges of several directions.
-    std::vector<VisibleEdge> longest;
-    for (const VisibleEdge& v : visible) {
-      auto it = std::find_if(longest.begin(), longest.end(),
-                             [&](const VisibleEdge& p) { return p.edge_id == v.edge_id; });
-      if (it == longest.end()) {
-        longest.push_back(v);
-      } else if ((v.p2 - v.p1).norm() > (it->p2 - it->p1).norm()) {
-        *it = v;
-      }
-    }
-    std::vector<EdgeCandidate> candidates;
-    for (const VisibleEdge& v : longest) {
-      const ModelEdge& e = seq.model.edges[v.edge_id];
-      candidates.push_back(
-          {v.edge_id, v.p1, v.p2, (seq.model.vertices[e.v2] - seq.model.vertices[e.v1]).normalized()});
-    }
-    EdgeSelectionOptions selection;
-    selection.count = o.max_edges > 0 ? o.max_edges : int(candidates.size());
-    std::vector<VisibleEdge> pieces;
-    for (int k : SelectSpreadEdges(candidates, std::hypot(seq.camera.width, seq.camera.height), selection)) {
-      pieces.push_back(longest[k]);
-    }
-    std::mt19937 rng(o.seed);
-    std::normal_distribution<double> noise(0.0, o.noise_px);
-    std::vector<Correspondence> out;
-    for (const VisibleEdge& v : pieces) {
-      const ModelEdge& e = seq.model.edges[v.edge_id];
-      // Orient the segment like the edge (v1 -> v2) so the file reads naturally.
-      Vector2 a = v.p1, b = v.p2;
-      if ((cam_from_world * seq.model.vertices[e.v1] - cam_from_world * v.P1).norm() >
-          (cam_from_world * seq.model.vertices[e.v1] - cam_from_world * v.P2).norm()) {
-        std::swap(a, b);
-      }
-      Correspondence c;
-      c.point_i = e.v1;
-      c.point_j = e.v2;
-      c.s1 = seq.camera.Distort(a) + (o.noise_px > 0 ? Vector2(noise(rng), noise(rng)) : Vector2::Zero());
-      c.s2 = seq.camera.Distort(b) + (o.noise_px > 0 ? Vector2(noise(rng), noise(rng)) : Vector2::Zero());
-      out.push_back(c);
-    }
+    const std::vector<Correspondence> out = CorrespondencesAtPose(
+        seq.model, seq.camera, cam_from_world, o.max_edges, o.noise_px, o.seed);
     WriteCorrespondences(out, o.correspondences_out);
     std::printf("wrote %zu correspondences (noise %.2f px) to %s\n", out.size(), o.noise_px,
                 o.correspondences_out.c_str());

@@ -14,4 +14,13 @@ namespace ulysse {
 std::vector<LineMatch> MatchesFromCorrespondences(const SiteModel& model, const Camera& camera,
                                                   const std::vector<Correspondence>& correspondences);
 
+// Correspondences an operator could have clicked on an image taken at
+// cam_from_world: the longest visible piece of each model edge, chosen long,
+// spread and along several 3D directions (SelectSpreadEdges), projected into
+// the image (distorted) with Gaussian noise of `noise_px` on each endpoint
+// coordinate. `max_edges` 0 keeps every visible edge.
+std::vector<Correspondence> CorrespondencesAtPose(const SiteModel& model, const Camera& camera,
+                                                  const Rigid3& cam_from_world, int max_edges,
+                                                  double noise_px, unsigned seed);
+
 }  // namespace ulysse
