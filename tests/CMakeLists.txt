@@ -24,3 +24,14 @@ endfunction()
 ulysse_add_tests(core ulysse_core)
 ulysse_add_tests(sim ulysse_sim)
 ulysse_add_tests(cli ulysse_core ulysse_sim)
+
+if(ULYSSE_BUILD_SERVER)
+  # The service: unit tests of its parts and end-to-end tests that start the
+  # real ulysse-server binary on loopback.
+  ulysse_add_tests(server ulysse_server ulysse_client ulysse_sim)
+  file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+  foreach(src ${server_tests})
+    get_filename_component(stem ${src} NAME_WE)
+    add_dependencies(server_${stem} ulysse-server ulysse)
+  endforeach()
+endif()

@@ -1,0 +1,19 @@
+# libFuzzer targets (configure with clang: CXX=clang++ cmake -DULYSSE_FUZZ=ON).
+# Run them for a bounded time with tests/fuzz/run_fuzzers.sh.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ULYSSE_FUZZ needs clang (CXX=clang++), got ${CMAKE_CXX_COMPILER_ID}")
+endif()
+if(NOT ULYSSE_BUILD_SERVER)
+  message(FATAL_ERROR "ULYSSE_FUZZ needs ULYSSE_BUILD_SERVER")
+endif()
+set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+# The code under test carries the coverage instrumentation too.
+foreach(lib ulysse_server ulysse_core_scene ulysse_core_geometry)
+  target_compile_options(${lib} PRIVATE ${fuzz_flags})
+endforeach()
+foreach(name cao_parser image_decode frame)
+  add_executable(fuzz_${name} ${name}_fuzz.cc)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE ulysse_server)
+endforeach()

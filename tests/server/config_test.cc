@@ -1,0 +1,71 @@
+// ulysse-server configuration: defaults, YAML file, flags over the file, errors.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/base/error.h"
+#include "server/config.h"
+#include "tests/server/server_process.h"
+
+namespace ulysse::server {
+namespace {
+
+using ulysse::testing::TempDir;
+
+bool Parse(std::vector<std::string> args, ServerConfig* c, int* code) {
+  args.insert(args.begin(), "ulysse-server");
+  std::vector<const char*> argv;
+  for (auto& a : args) argv.push_back(a.c_str());
+  return ParseServerConfig(static_cast<int>(argv.size()), argv.data(), c, code);
+}
+
+TEST(ServerConfig, Defaults) {
+  ServerConfig c;
+  int code = -1;
+  ASSERT_TRUE(Parse({}, &c, &code));
+  EXPECT_EQ(c.listen_address, "127.0.0.1:50051");
+  EXPECT_EQ(c.max_message_bytes, 16 << 20);
+  EXPECT_EQ(c.worker_threads, 0);
+  EXPECT_GE(c.EffectiveWorkers(), 1);
+  EXPECT_TRUE(c.tokens_file.empty());
+}
+
+TEST(ServerConfig, FlagsOverrideTheFile) {
+  TempDir dir;
+  const auto file = dir.path() / "server.yaml";
+  std::ofstream(file) << "listen_address: 127.0.0.1:6000\nworker_threads: 3\nmax_sessions: 7\nsync_full: false\n";
+  ServerConfig c;
+  int code = -1;
+  ASSERT_TRUE(Parse({"--config", file.string(), "--worker-threads", "5"}, &c, &code));
+  EXPECT_EQ(c.listen_address, "127.0.0.1:6000");
+  EXPECT_EQ(c.worker_threads, 5);
+  EXPECT_EQ(c.max_sessions, 7);
+  EXPECT_FALSE(c.sync_full);
+}
+
+TEST(ServerConfig, ErrorsNameTheKeyOrFlag) {
+  TempDir dir;
+  const auto file = dir.path() / "server.yaml";
+  std::ofstream(file) << "listen_address: 127.0.0.1:6000\nworkers: 3\n";
+  ServerConfig c;
+  int code = -1;
+  try {
+    Parse({"--config", file.string()}, &c, &code);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("server.yaml:2: unknown key 'workers'"), std::string::npos) << e.what();
+  }
+  std::ofstream(file, std::ios::trunc) << "max_queued_tasks: -1\n";
+  EXPECT_THROW(Parse({"--config", file.string()}, &c, &code), Error);
+  try {
+    Parse({"--tls-cert", "a.pem"}, &c, &code);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--tls-cert and --tls-key"), std::string::npos);
+  }
+  EXPECT_FALSE(Parse({"--no-such-flag"}, &c, &code));
+  EXPECT_NE(code, 0);
+}
+
+}  // namespace
+}  // namespace ulysse::server
