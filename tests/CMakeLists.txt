@@ -13,11 +13,13 @@ function(ulysse_add_tests folder)
       ULYSSE_DATA_DIR="${ULYSSE_DATA_DIR}"
       ULYSSE_SHARED_DATA_DIR="${ULYSSE_SHARED_DATA_DIR}"
       ULYSSE_BINARY_DIR="${CMAKE_BINARY_DIR}")
-    set(labels ${folder})
+    # One label each (gtest_discover_tests cannot pass a list): the folder, or
+    # `external` for tests that need ../shared/data.
+    set(label ${folder})
     if(stem MATCHES "_external_test$")
-      list(APPEND labels external)
+      set(label external)
     endif()
-    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 

@@ -41,6 +41,7 @@ struct TrackOptions {
   double max_r = 1.0;
   bool print_config = false;
   bool quiet = false;
+  std::string init = "auto";
 };
 
 const StampedPose* Nearest(const std::vector<StampedPose>& poses, double t, double tol = 1e-3) {
@@ -178,7 +179,16 @@ int RunTrack(const TrackOptions& o) {
   // First pose: given, or from the first frame's correspondences (M1 + M2).
   Rigid3 initial;
   std::string initial_from;
-  if (seq.initial_world_from_cam) {
+  if (o.init != "pose" && o.init != "correspondences" && o.init != "auto") {
+    throw Error("--init must be auto, pose or correspondences, got '" + o.init + "'");
+  }
+  if (o.init == "pose" && !seq.initial_world_from_cam) {
+    throw Error(o.sequence + ": --init pose but the manifest has no initial_pose");
+  }
+  if (o.init == "correspondences" && seq.initial_correspondences.size() < 3) {
+    throw Error(o.sequence + ": --init correspondences but fewer than 3 initial_correspondences");
+  }
+  if (seq.initial_world_from_cam && o.init != "correspondences") {
     initial = *seq.initial_world_from_cam;
     initial_from = "initial_pose";
   } else if (seq.initial_correspondences.size() >= 3) {
@@ -418,6 +428,9 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(CLI::PositiveNumber);
   sub->add_flag("--print-config", o->print_config, "Print the config in force as YAML and exit");
   sub->add_flag("--quiet", o->quiet, "No progress bar");
+  sub->add_option("--init", o->init,
+                  "First pose: auto (initial_pose if the manifest has one, else the "
+                  "correspondences), pose, or correspondences (M1 + M2)");
   return Command{sub, [o] { return RunTrack(*o); }};
 });
 
