@@ -101,6 +101,12 @@ Client::Client(ClientOptions options) : options_(std::move(options)) {
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   if (!options_.tls_server_name.empty()) args.SetSslTargetNameOverride(options_.tls_server_name);
+  if (options_.retry_unavailable) {
+    args.SetServiceConfigJSON(R"({"methodConfig": [{
+      "name": [{"service": "ulysse.v1.Localizer"}, {"service": "grpc.health.v1.Health"}],
+      "retryPolicy": {"maxAttempts": 4, "initialBackoff": "0.1s", "maxBackoff": "1s",
+                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})");
+  }
   channel_ = grpc::CreateCustomChannel(options_.target, creds, args);
   stub_ = std::make_shared<v1::Localizer::Stub>(channel_);
 }

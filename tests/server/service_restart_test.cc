@@ -94,7 +94,8 @@ TEST(ServiceRestart, StateSurvivesAKillBetweenFrames) {
   ASSERT_TRUE(server.Start());
   Client again(server.Options());
   v1::Session restored;
-  ASSERT_TRUE(again.GetSession("robot-s", &restored).ok());
+  const grpc::Status got = again.GetSession("robot-s", &restored);
+  ASSERT_TRUE(got.ok()) << got.error_code() << " " << got.error_message() << "\n" << server.Log();
   EXPECT_EQ(restored.last_sequence(), 5);
   EXPECT_EQ(restored.world_from_cam().SerializeAsString(), pose_before);
   EXPECT_EQ(restored.last().sequence(), 5);

@@ -15,6 +15,12 @@ namespace {
 using ulysse::testing::TempDir;
 
 SessionRow Row(const std::string& id, const std::string& record = "r0") { return {id, "m1", -1, record}; }
+// "s<i>" (built without operator+ on a temporary: GCC 12 warns falsely there).
+std::string Sid(int i) {
+  std::string s = "s";
+  s += std::to_string(i);
+  return s;
+}
 
 TEST(SqliteStorage, ModelsAreKeyedById) {
   TempDir dir;
@@ -106,7 +112,7 @@ TEST(SqliteStorage, ConcurrentCommitsShareTransactions) {
   SqliteStorage store(dir.path() / "db.sqlite");
   ASSERT_TRUE(store.PutModel({"m1", "a", "cao", "", "", 0}));
   constexpr int kSessions = 8, kFrames = 25;
-  for (int i = 0; i < kSessions; ++i) ASSERT_TRUE(store.CreateSession(Row("s" + std::to_string(i))));
+  for (int i = 0; i < kSessions; ++i) ASSERT_TRUE(store.CreateSession(Row(Sid(i))));
   std::atomic<int> done{0};
   // Asynchronous commits from several threads; callbacks in call order per thread.
   std::vector<std::thread> threads;
@@ -115,7 +121,7 @@ TEST(SqliteStorage, ConcurrentCommitsShareTransactions) {
     threads.emplace_back([&, i] {
       std::atomic<int> last{-1};
       for (int f = 0; f < kFrames; ++f) {
-        store.CommitFrameAsync({"s" + std::to_string(i), f, "r", "rec"}, [&, f](const std::string& error) {
+        store.CommitFrameAsync({Sid(i), f, "r", "rec"}, [&, f](const std::string& error) {
           if (!error.empty() || last.exchange(f) != f - 1) order_ok = false;
           ++done;
         });
@@ -131,7 +137,7 @@ TEST(SqliteStorage, ConcurrentCommitsShareTransactions) {
   const StorageStats stats = store.Stats();
   EXPECT_EQ(stats.commits, kSessions * kFrames);
   EXPECT_LT(stats.transactions, stats.commits);  // grouped
-  for (int i = 0; i < kSessions; ++i) EXPECT_EQ(store.GetSession("s" + std::to_string(i))->last_sequence, kFrames - 1);
+  for (int i = 0; i < kSessions; ++i) EXPECT_EQ(store.GetSession(Sid(i))->last_sequence, kFrames - 1);
 }
 
 TEST(SqliteStorage, UnopenableFileNamesIt) {

@@ -45,6 +45,11 @@ struct ClientOptions {
   std::chrono::milliseconds keepalive_time{10000};
   std::chrono::milliseconds keepalive_timeout{5000};
   int max_message_bytes = 16 << 20;
+  // Unary calls failing with UNAVAILABLE (e.g. the first call on a connection
+  // to a restarted server) are retried up to 4 attempts with backoff. Safe:
+  // frames carry sequence numbers, uploads are content-addressed; a retried
+  // CreateSession/DeleteSession may answer ALREADY_EXISTS/NOT_FOUND.
+  bool retry_unavailable = true;
 };
 
 // Reads a whole file (PEM, model, image); throws std::runtime_error naming it.
