@@ -315,6 +315,7 @@ Status SessionService::CreateSession(const v1::CreateSessionRequest& request, v1
     return s;
   }
   rt->localizer = std::make_unique<Localizer>(rt->model, rt->camera, rt->config, rt->motion);
+  if (auto why = rt->localizer->Check()) return Invalid("tracker_config_yaml: " + *why);
   rt->localizer->Reset(world_from_cam);
   FromRigid3(world_from_cam, session.mutable_world_from_cam());
   session.set_status(v1::TRACK_STATUS_OK);

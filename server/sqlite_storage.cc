@@ -259,8 +259,10 @@ void SqliteStorage::CommitterLoop() {
     }
     lock.lock();
     if (error.empty()) {
-      for (const Pending& p : group) stats_.commits += p.commit.session_id.empty() ? 0 : 1;
-      stats_.transactions += 1;
+      int64_t real = 0;
+      for (const Pending& p : group) real += p.commit.session_id.empty() ? 0 : 1;
+      stats_.commits += real;
+      stats_.transactions += real > 0 ? 1 : 0;
     }
   }
 }
