@@ -26,6 +26,12 @@ endfunction()
 ulysse_add_tests(core ulysse_core)
 ulysse_add_tests(sim ulysse_sim)
 ulysse_add_tests(cli ulysse_core ulysse_sim)
+# The CLI tests run the real `ulysse` binary.
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
+foreach(src ${cli_tests})
+  get_filename_component(stem ${src} NAME_WE)
+  add_dependencies(cli_${stem} ulysse)
+endforeach()
 
 if(ULYSSE_BUILD_SERVER)
   # The service: unit tests of its parts and end-to-end tests that start the

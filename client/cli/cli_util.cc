@@ -44,6 +44,20 @@ std::string FormatTum(double timestamp, const Rigid3& p) {
   return buf;
 }
 
+CLI::Validator Positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used == text.size() && std::isfinite(v) && v > 0) return "";
+        } catch (const std::exception&) {
+        }
+        return "must be a positive number, got '" + text + "'";
+      },
+      "POSITIVE");
+}
+
 cv::Mat ReadGray(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw Error(path.string() + ": no such file");
   cv::Mat image = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);

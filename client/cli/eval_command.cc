@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "client/cli/cli_util.h"
 #include "client/cli/commands.h"
 #include "core/io/sequence.h"
 #include "core/io/trajectory_eval.h"
@@ -45,8 +46,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   sub->add_option("EST", o->estimate, "Estimated trajectory (TUM, world-from-camera)")->required();
   sub->add_option("GT", o->groundtruth, "Ground truth (TUM, world-from-camera)")->required();
-  sub->add_option("--max-t", o->max_t, "Success threshold on the position error, metres")->check(CLI::PositiveNumber);
-  sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(CLI::PositiveNumber);
+  sub->add_option("--max-t", o->max_t, "Success threshold on the position error, metres")->check(Positive());
+  sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(Positive());
   sub->add_option("--tolerance", o->tolerance, "Timestamp tolerance for pairing, seconds");
   sub->add_flag("--frames", o->frames, "Print the error of every frame");
   return Command{sub, [o] { return RunEval(*o); }};

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "client/cli/cli_util.h"
 #include "client/cli/commands.h"
 #include "core/base/error.h"
 #include "sim/run_generator.h"
@@ -86,7 +87,7 @@ const bool kRegistered = ulysse::cli::RegisterCommand([](CLI::App& app) {
   sub->add_option("--frames", o->run.frames, "Poses on the path")->capture_default_str()->check(CLI::Range(1, 100000));
   sub->add_option("--step", o->run.step_m, "Metres per frame (0: the site's)")->check(CLI::NonNegativeNumber);
   sub->add_option("--odometry-scale", o->run.odometry_scale, "Odometry relative motion / true motion")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(ulysse::cli::Positive());
   sub->add_option("--odometry-noise", o->odometry_noise, "Per-step odometry noise: metres degrees (default 0.005 0.1)")
       ->expected(2);
   sub->add_option("--seed", o->run.seed, "Seed of everything random")->capture_default_str();
@@ -94,12 +95,12 @@ const bool kRegistered = ulysse::cli::RegisterCommand([](CLI::App& app) {
       ->check(CLI::Range(0.0, 0.99));
   sub->add_option("--noise", o->noise, "Sensor noise std-dev, gray levels (default 2)")->check(CLI::NonNegativeNumber);
   sub->add_option("--blur", o->blur, "Gaussian blur sigma, pixels (default 0.7)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--light", o->light, "Lighting factor (< 1 darker; default 1)")->check(CLI::PositiveNumber);
+  sub->add_option("--light", o->light, "Lighting factor (< 1 darker; default 1)")->check(ulysse::cli::Positive());
   sub->add_option("--clutter", o->run.clutter_density, "Clutter density factor (0: none; default 1)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--distortion", o->distortion, "Override the lens: k1 [k2 p1 p2 k3]")->expected(1, 5);
   sub->add_option("--camera-height", o->camera_height, "Camera height above the floor, m (default: the site's)")
-      ->check(CLI::PositiveNumber);
+      ->check(ulysse::cli::Positive());
   sub->add_option("--tilt", o->tilt, "Camera tilt, degrees down (default: the site's)");
   sub->add_option("--init-count", o->run.initial_correspondences, "Correspondences wanted in init.yaml")
       ->capture_default_str()->check(CLI::Range(0, 100));

@@ -421,11 +421,11 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--report", o->report, "JSON report: frames and summary");
   sub->add_option("--overlays", o->overlays, "Folder for one PNG per frame (model, matches, attitude)");
   sub->add_option("--plot", o->plot, "Top-view PNG of ground truth, odometry and estimate");
-  sub->add_option("--stride", o->stride, "Use every K-th frame")->check(CLI::PositiveNumber);
+  sub->add_option("--stride", o->stride, "Use every K-th frame")->check(Positive());
   sub->add_flag("--no-odometry", o->no_odometry, "Ignore the odometry (constant-velocity prediction)");
   sub->add_option("--detector", o->detector, "Segment detector (chain, lsd, edlines, fld)");
-  sub->add_option("--max-t", o->max_t, "Success threshold on the position error, metres")->check(CLI::PositiveNumber);
-  sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(CLI::PositiveNumber);
+  sub->add_option("--max-t", o->max_t, "Success threshold on the position error, metres")->check(Positive());
+  sub->add_option("--max-r", o->max_r, "Success threshold on the rotation error, degrees")->check(Positive());
   sub->add_flag("--print-config", o->print_config, "Print the config in force as YAML and exit");
   sub->add_flag("--quiet", o->quiet, "No progress bar");
   sub->add_option("--init", o->init,
