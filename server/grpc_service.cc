@@ -45,6 +45,22 @@ const Status kBusy{StatusCode::RESOURCE_EXHAUSTED, "the server is at capacity (w
 
 }  // namespace
 
+// A unary call's reactor (instead of DefaultReactor) so that the service
+// knows when the call is really over (status sent or call cancelled): the
+// shutdown waits for that before closing connections.
+class UnaryCall final : public grpc::ServerUnaryReactor {
+ public:
+  explicit UnaryCall(GrpcService* owner) : owner_(owner) { owner_->CallStarted(); }
+  void OnDone() override {
+    GrpcService* owner = owner_;
+    delete this;
+    owner->CallEnded();
+  }
+
+ private:
+  GrpcService* owner_;
+};
+
 // One Localize stream. Reads are paused while max_pending frames are in
 // flight (backpressure instead of an unbounded buffer); replies are written
 // in the order the frames were read, one write at a time. gRPC operations are
@@ -53,6 +69,7 @@ const Status kBusy{StatusCode::RESOURCE_EXHAUSTED, "the server is at capacity (w
 class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localization> {
  public:
   FrameStream(GrpcService* owner, grpc::CallbackServerContext* ctx) : owner_(owner), ctx_(ctx) {
+    owner_->CallStarted();
     owner_->Register(this);
     Status s = owner_->draining() ? kDraining : owner_->Check(ctx_, Action::kLocalize, "", &principal_);
     // A robot's session is only known with the first frame: the role check
@@ -132,9 +149,11 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   }
 
   void OnDone() override {
-    owner_->Unregister(this);
+    GrpcService* owner = owner_;
+    owner->Unregister(this);
     while (holds_.load() > 0) std::this_thread::yield();
     delete this;
+    owner->CallEnded();
   }
 
   std::atomic<int> holds_{0};
@@ -226,7 +245,7 @@ void GrpcService::Refused(const char* rpc, const Status& status) {
 template <typename Fn>
 grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, const char* rpc, Action action,
                                              const std::string& session_id, const std::string& strand, Fn fn) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  grpc::ServerUnaryReactor* reactor = new UnaryCall(this);
   Principal principal;
   Status s = draining_ ? kDraining : Check(ctx, action, session_id, &principal);
   if (s.ok()) {
@@ -294,7 +313,7 @@ grpc::ServerUnaryReactor* GrpcService::GetOverlay(grpc::CallbackServerContext* c
 
 grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext* ctx, const v1::Frame* req,
                                                      v1::Localization* resp) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  grpc::ServerUnaryReactor* reactor = new UnaryCall(this);
   Principal principal;
   Status s = draining_ ? kDraining : Check(ctx, Action::kLocalize, req->session_id(), &principal);
   if (s.ok()) {
@@ -334,6 +353,26 @@ void GrpcService::Unregister(FrameStream* stream) {
   std::lock_guard lock(streams_mutex_);
   streams_.erase(stream);
   if (metrics_) metrics_->SetActiveStreams(static_cast<double>(streams_.size()));
+}
+
+void GrpcService::CallStarted() {
+  std::lock_guard lock(calls_mutex_);
+  ++open_calls_;
+}
+
+void GrpcService::CallEnded() {
+  std::lock_guard lock(calls_mutex_);
+  if (--open_calls_ == 0) calls_done_.notify_all();
+}
+
+int GrpcService::OpenCalls() const {
+  std::lock_guard lock(calls_mutex_);
+  return open_calls_;
+}
+
+bool GrpcService::WaitForCalls(std::chrono::system_clock::time_point deadline) {
+  std::unique_lock lock(calls_mutex_);
+  return calls_done_.wait_until(lock, deadline, [this] { return open_calls_ == 0; });
 }
 
 int GrpcService::OpenStreams() const {

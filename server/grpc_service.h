@@ -4,6 +4,8 @@
 // runs on a worker. Frames of a session share the session's strand, so they
 // are processed in order; a full pool answers RESOURCE_EXHAUSTED.
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <set>
 
@@ -18,6 +20,7 @@
 namespace ulysse::server {
 
 class FrameStream;
+class UnaryCall;
 
 class GrpcService final : public v1::Localizer::CallbackService {
  public:
@@ -29,6 +32,12 @@ class GrpcService final : public v1::Localizer::CallbackService {
   void StartDraining();
   bool draining() const { return draining_; }
   int OpenStreams() const;
+  // Calls of this service not over yet (unary and streams; the health and
+  // reflection services are not counted).
+  int OpenCalls() const;
+  // Shutdown, step 2: blocks until every call of this service is over
+  // (status sent or call cancelled) or `deadline`; true when none is left.
+  bool WaitForCalls(std::chrono::system_clock::time_point deadline);
 
   grpc::ServerUnaryReactor* UploadModel(grpc::CallbackServerContext* ctx, const v1::UploadModelRequest* request,
                                         v1::Model* response) override;
@@ -52,6 +61,9 @@ class GrpcService final : public v1::Localizer::CallbackService {
 
  private:
   friend class FrameStream;
+  friend class UnaryCall;
+  void CallStarted();
+  void CallEnded();
   // Authentication and authorization of a call; OK or the refusal.
   grpc::Status Check(grpc::CallbackServerContext* ctx, Action action, const std::string& session_id,
                      Principal* principal) const;
@@ -70,6 +82,9 @@ class GrpcService final : public v1::Localizer::CallbackService {
   std::atomic<bool> draining_{false};
   mutable std::mutex streams_mutex_;
   std::set<FrameStream*> streams_;
+  mutable std::mutex calls_mutex_;
+  std::condition_variable calls_done_;
+  int open_calls_ = 0;
 };
 
 }  // namespace ulysse::server

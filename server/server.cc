@@ -102,14 +102,23 @@ void Server::Shutdown() {
   grpc_service_->StartDraining();
   const auto deadline = std::chrono::system_clock::now() +
                         std::chrono::milliseconds(static_cast<int64_t>(config_.shutdown_grace_s * 1000));
-  // Waits for every call to end (streams end once their in-flight frames are
-  // answered); past the deadline the remaining calls are cancelled.
-  server_->Shutdown(deadline);
+  // Our calls end by themselves (streams once their in-flight frames are
+  // answered); wait for that, bounded by the grace period.
+  const bool drained = grpc_service_->WaitForCalls(deadline);
+  // Then shut gRPC down with no further grace. Passing the grace deadline
+  // here instead would make every shutdown with a client still connected
+  // (idle, no call) last seconds: grpc 1.51 sends the GOAWAY of its
+  // graceful close but its ping/final GOAWAY exchange stalls ~5 s while this
+  // thread blocks in Shutdown. Past this deadline gRPC cancels what is left
+  // (only calls of other services, e.g. health Watch, or a stream that
+  // overran the grace) and closes the connections.
+  server_->Shutdown(std::chrono::system_clock::now());
   pool_->Shutdown();
   const StorageStats stats = storage_->Stats();
   storage_.reset();  // the committer writes what is queued, then closes
   LogInfo("shutdown_done",
-          {{"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+          {{"drained", drained},
+           {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
            {"commits", stats.commits},
            {"transactions", stats.transactions}});
 }
