@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/estimators/synthetic_lines.h"
 #include "core/geometry/attitude.h"
 
 namespace ulysse {
@@ -65,15 +66,6 @@ std::shared_ptr<SiteModel> TwoBoxes() {
   return m;
 }
 
-Camera TestCamera() {
-  Camera c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = c.fy = 500;
-  c.cx = 320;
-  c.cy = 240;
-  return c;
-}
 
 // Camera at (x, 1, z) with heading `yaw_deg` about world +y, looking along -z at 0.
 Rigid3 Pose(double x, double z, double yaw_deg) {
@@ -115,7 +107,7 @@ class LocalizerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     model_ = TwoBoxes();
-    camera_ = TestCamera();
+    camera_ = DefaultSyntheticCamera();
   }
   Localizer Make(TrackerConfig config = {}) {
     MotionSpec motion;

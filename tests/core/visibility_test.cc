@@ -6,21 +6,13 @@
 #include <set>
 #include <string>
 
+#include "core/estimators/synthetic_lines.h"
 #include "core/scene/model_loader.h"
 #include "core/scene/visibility.h"
 
 namespace ulysse {
 namespace {
 
-Camera TestCamera() {
-  Camera c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = c.fy = 500;
-  c.cx = 320;
-  c.cy = 240;
-  return c;
-}
 
 // cam_from_world of a camera at `eye` looking at `target` (image y down).
 Rigid3 LookAt(const Vector3& eye, const Vector3& target, const Vector3& up = Vector3(0, 0, 1)) {
@@ -54,7 +46,7 @@ TEST(Visibility, CubeFromOutsideShowsNineEdgesAndHidesTheBackOnes) {
   ASSERT_EQ(cube.edges.size(), 12u);
   for (const ModelFace& f : cube.faces) EXPECT_GT(f.normal.dot(cube.vertices[f.vertices[0]]), 0);
   const Vector3 eye(2.1, -3.3, 2.6);
-  const Camera cam = TestCamera();
+  const Camera cam = DefaultSyntheticCamera();
   const Rigid3 pose = LookAt(eye, Vector3(0.05, 0.02, -0.03));
 
   // Independent expectation: an edge is seen iff one of its faces faces the eye.
@@ -104,7 +96,7 @@ TEST(Visibility, LineBehindCubeSplitsIntoTwoPieces) {
   EXPECT_TRUE(m.edges[line].faces.empty());
   const Rigid3 pose = LookAt(Vector3(0, -5, 0), Vector3(0, 0, 0));
   std::vector<VisibleEdge> pieces;
-  for (const VisibleEdge& v : VisibleEdges(m, TestCamera(), pose)) {
+  for (const VisibleEdge& v : VisibleEdges(m, DefaultSyntheticCamera(), pose)) {
     if (v.edge_id == line) pieces.push_back(v);
   }
   ASSERT_EQ(pieces.size(), 2u);
@@ -120,7 +112,7 @@ TEST(Visibility, LineBehindCubeSplitsIntoTwoPieces) {
   // The same line in front of the cube is visible whole.
   const SiteModel front = CubeWithLine(Vector3(-1, -2, 0), Vector3(1, -2, 0));
   int count = 0;
-  for (const VisibleEdge& v : VisibleEdges(front, TestCamera(), pose)) {
+  for (const VisibleEdge& v : VisibleEdges(front, DefaultSyntheticCamera(), pose)) {
     if (v.edge_id != *front.EdgeByPoints(8, 9)) continue;
     ++count;
     EXPECT_LT((v.P1 - Vector3(-1, -2, 0)).norm(), 1e-9);
@@ -142,7 +134,7 @@ TEST(Visibility, NearPlaneClipping) {
   options.image_margin_px = 1e9;  // test the near plane alone
   for (double near : {0.05, 0.5}) {
     options.near_plane = near;
-    const auto v = VisibleEdges(m, TestCamera(), Rigid3(), options);
+    const auto v = VisibleEdges(m, DefaultSyntheticCamera(), Rigid3(), options);
     ASSERT_EQ(v.size(), 1u);
     EXPECT_NEAR(v[0].P1.z(), near, 1e-12);
     EXPECT_NEAR(v[0].P1.x(), 0.1, 1e-12);
@@ -150,7 +142,7 @@ TEST(Visibility, NearPlaneClipping) {
   }
   // Reversed direction: the clipped end is P2, pieces follow v1 -> v2.
   const SiteModel r = FreeLine(Vector3(0.1, 0.2, 3), Vector3(0.1, 0.2, -1));
-  const auto v = VisibleEdges(r, TestCamera(), Rigid3(), options);
+  const auto v = VisibleEdges(r, DefaultSyntheticCamera(), Rigid3(), options);
   ASSERT_EQ(v.size(), 1u);
   EXPECT_NEAR(v[0].P2.z(), 0.5, 1e-12);
 }
@@ -158,7 +150,7 @@ TEST(Visibility, NearPlaneClipping) {
 TEST(Visibility, ImageClippingWithMargin) {
   // At depth 2, u = 250 x + 320: the image [0, 640] spans x in [-1.28, 1.28].
   const SiteModel m = FreeLine(Vector3(-10, 0, 2), Vector3(10, 0, 2));
-  auto v = VisibleEdges(m, TestCamera(), Rigid3());
+  auto v = VisibleEdges(m, DefaultSyntheticCamera(), Rigid3());
   ASSERT_EQ(v.size(), 1u);
   EXPECT_NEAR(v[0].P1.x(), -1.28, 1e-12);
   EXPECT_NEAR(v[0].P2.x(), 1.28, 1e-12);
@@ -166,29 +158,29 @@ TEST(Visibility, ImageClippingWithMargin) {
   EXPECT_NEAR(v[0].p2.x(), 640, 1e-9);
   VisibilityOptions options;
   options.image_margin_px = 10;
-  v = VisibleEdges(m, TestCamera(), Rigid3(), options);
+  v = VisibleEdges(m, DefaultSyntheticCamera(), Rigid3(), options);
   ASSERT_EQ(v.size(), 1u);
   EXPECT_NEAR(v[0].P1.x(), -1.32, 1e-12);
   EXPECT_NEAR(v[0].p2.x(), 650, 1e-9);
   // Entirely outside the image (above it): nothing.
-  EXPECT_TRUE(VisibleEdges(FreeLine(Vector3(-1, -5, 2), Vector3(1, -5, 2)), TestCamera(), Rigid3()).empty());
+  EXPECT_TRUE(VisibleEdges(FreeLine(Vector3(-1, -5, 2), Vector3(1, -5, 2)), DefaultSyntheticCamera(), Rigid3()).empty());
 }
 
 TEST(Visibility, FreeLineVisibleAndBehindCameraNot) {
   const SiteModel ahead = FreeLine(Vector3(-0.2, 0.1, 2), Vector3(0.3, -0.1, 3));
-  const auto v = VisibleEdges(ahead, TestCamera(), Rigid3());
+  const auto v = VisibleEdges(ahead, DefaultSyntheticCamera(), Rigid3());
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0].edge_id, 0);
   EXPECT_LT((v[0].P1 - Vector3(-0.2, 0.1, 2)).norm(), 1e-12);
   const SiteModel behind = FreeLine(Vector3(-0.2, 0.1, -2), Vector3(0.3, -0.1, -3));
-  EXPECT_TRUE(VisibleEdges(behind, TestCamera(), Rigid3()).empty());
+  EXPECT_TRUE(VisibleEdges(behind, DefaultSyntheticCamera(), Rigid3()).empty());
   // The cube behind the camera: nothing either.
   const SiteModel cube = LoadCaoFromFiles({{"cube.cao", kCube}}, "cube.cao");
-  EXPECT_TRUE(VisibleEdges(cube, TestCamera(), LookAt(Vector3(0, -5, 0), Vector3(0, -10, 0))).empty());
+  EXPECT_TRUE(VisibleEdges(cube, DefaultSyntheticCamera(), LookAt(Vector3(0, -5, 0), Vector3(0, -10, 0))).empty());
   // Short pieces are dropped.
   VisibilityOptions options;
   options.min_length_px = 1e6;
-  EXPECT_TRUE(VisibleEdges(ahead, TestCamera(), Rigid3(), options).empty());
+  EXPECT_TRUE(VisibleEdges(ahead, DefaultSyntheticCamera(), Rigid3(), options).empty());
 }
 
 // Independent check: ray casting point by point against every face.
@@ -232,7 +224,7 @@ TEST(Visibility, AgreesWithRayCastingOnRandomViews) {
        "-2 0.2 0.1\n3 1.0 0.4\n0.7 -2 -0.2\n0.8 2.5 0.6\n2\n0 1\n2 3\n0\n0\n"}};
   const SiteModel m = LoadCaoFromFiles(files, "scene.cao");
   ASSERT_EQ(m.edges.size(), 26u);
-  const Camera cam = TestCamera();
+  const Camera cam = DefaultSyntheticCamera();
   VisibilityOptions o;
   o.min_length_px = 0;
   std::mt19937 rng(7);
