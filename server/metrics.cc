@@ -3,6 +3,7 @@
 #include <prometheus/text_serializer.h>
 
 #include <sstream>
+#include <vector>
 
 namespace ulysse::server {
 namespace {
@@ -57,6 +58,12 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
 void Metrics::Expose(const std::string& address) {
   exposer_ = std::make_unique<prometheus::Exposer>(address);
   exposer_->RegisterCollectable(registry_);
+}
+
+int Metrics::port() const {
+  if (!exposer_) return 0;
+  const std::vector<int> ports = exposer_->GetListeningPorts();
+  return ports.empty() ? 0 : ports.front();
 }
 
 void Metrics::FrameProcessed(const std::string& status, double queue_ms, double decode_ms,

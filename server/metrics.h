@@ -17,6 +17,9 @@ class Metrics {
   Metrics();
   // Serves /metrics on `address` ("127.0.0.1:9464"); throws on a bad address.
   void Expose(const std::string& address);
+  // The bound port of the endpoint (useful with "127.0.0.1:0"); 0 when not
+  // exposed.
+  int port() const;
 
   // A processed frame: its tracking status ("ok", "degraded", "lost") and
   // stage latencies (milliseconds).

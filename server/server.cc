@@ -89,7 +89,8 @@ void Server::Start() {
                         {"tls", !config_.tls_cert.empty()},
                         {"auth", auth_.enabled()},
                         {"data_dir", config_.data_dir},
-                        {"metrics", config_.metrics_address}});
+                        {"metrics", config_.metrics_address},
+                        {"metrics_port", metrics_.port()}});
 }
 
 void Server::Shutdown() {
