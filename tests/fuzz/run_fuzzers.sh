@@ -13,14 +13,18 @@ cmake --build "$build" -j "$(nproc)" --target fuzz_cao_parser fuzz_image_decode 
 
 out=$build/fuzz-out
 mkdir -p "$out"
-# Seed corpora: the built-in site models, a small PNG, and nothing for frames
-# (the fuzzer builds them up from the proto wire format).
+# Seed corpora: the built-in site models, a small PNG, and for frames one
+# seed of each mode (structured: a frame of the cube's face; wire format: a
+# tiny serialized Frame).
 mkdir -p "$out/corpus/cao_parser" "$out/corpus/image_decode" "$out/corpus/frame"
 for f in "$root"/data/sites/*/model.cao; do
   [[ -f "$f" ]] && cp "$f" "$out/corpus/cao_parser/$(basename "$(dirname "$f")").cao"
 done
 printf '\x00\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x00\x00\x00\x00:~\x9bU\x00\x00\x00\nIDATx\x9cc`\x00\x00\x00\x02\x00\x01H\xaf\xa4q\x00\x00\x00\x00IEND\xaeB`\x82' \
   > "$out/corpus/image_decode/one_pixel.bin"
+printf '\x01\x01' > "$out/corpus/frame/structured.bin"
+printf '\x01\x61\x01\x00\x01\x00' > "$out/corpus/frame/structured_odometry.bin"
+printf '\x00\x0a\x04fuzz\x10\x01' > "$out/corpus/frame/wire.bin"
 
 status=0
 for name in cao_parser image_decode frame; do
