@@ -7,9 +7,17 @@ if(NOT ULYSSE_BUILD_SERVER)
   message(FATAL_ERROR "ULYSSE_FUZZ needs ULYSSE_BUILD_SERVER")
 endif()
 set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
-# The code under test carries the coverage instrumentation too.
-foreach(lib ulysse_server ulysse_core_scene ulysse_core_geometry)
-  target_compile_options(${lib} PRIVATE ${fuzz_flags})
+# The code under test carries the coverage instrumentation (and ASan/UBSan
+# checks) too: the server and every compiled core part, since a frame goes
+# through features, estimators and tracking.
+foreach(lib ulysse_server ulysse_core_base ulysse_core_geometry ulysse_core_scene ulysse_core_io
+            ulysse_core_features ulysse_core_estimators ulysse_core_viz ulysse_core_tracking)
+  if(TARGET ${lib})
+    get_target_property(type ${lib} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      target_compile_options(${lib} PRIVATE ${fuzz_flags})
+    endif()
+  endif()
 endforeach()
 foreach(name cao_parser image_decode frame)
   add_executable(fuzz_${name} ${name}_fuzz.cc)
