@@ -9,6 +9,7 @@
 
 #include "core/base/error.h"
 #include "core/io/sequence.h"
+#include "tests/support/scratch_dir_test.h"
 
 namespace ulysse {
 namespace {
@@ -16,34 +17,12 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-class CameraIoTest : public ::testing::Test {
+class CameraIoTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ulysse_camera_io_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path Write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  // The message of the Error that loading `text` throws.
   std::string LoadError(const std::string& text) {
-    const fs::path p = Write("bad.yaml", text);
-    try {
-      LoadCamera(p);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "(no error)";
+    return ErrorOf("bad.yaml", text, [](const fs::path& p) { LoadCamera(p); });
   }
-  std::string Where(int line) const { return (dir_ / "bad.yaml").string() + ":" + std::to_string(line) + ": "; }
-
-  fs::path dir_;
+  std::string Where(int line) const { return ScratchDirTest::Where("bad.yaml", line); }
 };
 
 const char* kOpenCv = R"(%YAML:1.0

@@ -8,6 +8,7 @@
 
 #include "core/base/error.h"
 #include "core/io/sequence.h"
+#include "tests/support/scratch_dir_test.h"
 
 namespace ulysse {
 namespace {
@@ -15,31 +16,12 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-class TumTest : public ::testing::Test {
+class TumTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ulysse_tum_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path Write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
   std::string ReadError(const std::string& text) {
-    const fs::path p = Write("bad.txt", text);
-    try {
-      ReadTum(p);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "(no error)";
+    return ErrorOf("bad.txt", text, [](const fs::path& p) { ReadTum(p); });
   }
-  std::string Where(int line) const { return (dir_ / "bad.txt").string() + ":" + std::to_string(line) + ": "; }
-  fs::path dir_;
+  std::string Where(int line) const { return ScratchDirTest::Where("bad.txt", line); }
 };
 
 TEST_F(TumTest, WriteReadRoundTripIsBitExact) {
