@@ -254,16 +254,18 @@ void SqliteStorage::CommitterLoop() {
       error = e.what();
       if (error.empty()) error = "storage failure";
     }
+    // Stats first: whoever is told a commit is durable must also find it counted.
+    if (error.empty()) {
+      int64_t real = 0;
+      for (const Pending& p : group) real += p.commit.session_id.empty() ? 0 : 1;
+      std::lock_guard stats_lock(queue_mutex_);
+      stats_.commits += real;
+      stats_.transactions += real > 0 ? 1 : 0;
+    }
     for (Pending& p : group) {
       if (p.done) p.done(error);
     }
     lock.lock();
-    if (error.empty()) {
-      int64_t real = 0;
-      for (const Pending& p : group) real += p.commit.session_id.empty() ? 0 : 1;
-      stats_.commits += real;
-      stats_.transactions += real > 0 ? 1 : 0;
-    }
   }
 }
 
