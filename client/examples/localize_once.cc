@@ -9,12 +9,22 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
+namespace {
+void PrintUsage(std::FILE* out, const char* program) {
+  std::fprintf(out, "usage: %s ADDR MODEL IMAGE fx fy cx cy width height \"tx ty tz qx qy qz qw\" [TOKEN]\n", program);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    PrintUsage(stdout, argv[0]);
+    return 0;
+  }
   if (argc < 11) {
-    std::fprintf(stderr,
-                 "usage: %s ADDR MODEL IMAGE fx fy cx cy width height \"tx ty tz qx qy qz qw\" [TOKEN]\n", argv[0]);
+    PrintUsage(stderr, argv[0]);
     return 2;
   }
   ulysse::ClientOptions options;
