@@ -49,6 +49,7 @@ void LoadServerConfigFile(const std::string& path, ServerConfig* c) {
     else if (key == "worker_threads") integer(&c->worker_threads, 0);
     else if (key == "max_queued_tasks") integer(&c->max_queued_tasks, 1);
     else if (key == "max_pending_per_stream") integer(&c->max_pending_per_stream, 1);
+    else if (key == "max_queue_wait_ms") c->max_queue_wait_ms = io::ReadDouble(path, v, key);
     else if (key == "max_message_bytes") integer(&c->max_message_bytes, 1024);
     else if (key == "max_image_width") integer(&c->max_image_width, 1);
     else if (key == "max_image_height") integer(&c->max_image_height, 1);
@@ -93,6 +94,7 @@ bool ParseServerConfig(int argc, const char* const* argv, ServerConfig* config, 
   BindNum(app, "worker-threads", &c.worker_threads, "vision workers (0: number of cores)");
   BindNum(app, "max-queued-tasks", &c.max_queued_tasks, "queued frames before RESOURCE_EXHAUSTED");
   BindNum(app, "max-pending-per-stream", &c.max_pending_per_stream, "frames in flight per stream");
+  BindNum(app, "max-queue-wait-ms", &c.max_queue_wait_ms, "a frame waiting longer for a worker is shed");
   BindNum(app, "max-message-bytes", &c.max_message_bytes, "largest gRPC message");
   BindNum(app, "max-image-width", &c.max_image_width, "largest frame width");
   BindNum(app, "max-image-height", &c.max_image_height, "largest frame height");
@@ -118,6 +120,7 @@ bool ParseServerConfig(int argc, const char* const* argv, ServerConfig* config, 
   if (c.worker_threads < 0) throw Error("--worker-threads: must be >= 0");
   if (c.max_queued_tasks < 1) throw Error("--max-queued-tasks: must be >= 1");
   if (c.max_pending_per_stream < 1) throw Error("--max-pending-per-stream: must be >= 1");
+  if (!(c.max_queue_wait_ms > 0)) throw Error("--max-queue-wait-ms: must be > 0");
   if (c.history_size < 1) throw Error("--history-size: must be >= 1");
   if (c.max_message_bytes < 1024) throw Error("--max-message-bytes: must be >= 1024");
   if (c.tls_cert.empty() != c.tls_key.empty()) throw Error("--tls-cert and --tls-key go together");

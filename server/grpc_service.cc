@@ -112,8 +112,9 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       ++in_flight_;
       FrameTiming timing;
       timing.receive_unix_s = UnixNow();
-      const bool queued = owner_->pool_->Submit(session_id_, [this, frame, index, timing]() mutable {
+      const bool queued = owner_->pool_->Submit(session_id_, [this, frame, index, timing](WorkerPool::Clock::duration waited) mutable {
         timing.started = std::chrono::steady_clock::now();
+        timing.waited_for_worker_ms = std::chrono::duration<double, std::milli>(waited).count();
         owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, const v1::Localization& r) {
           Completed(index, frame->sequence(), s, r);
         });
@@ -319,8 +320,9 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
   if (s.ok()) {
     FrameTiming timing;
     timing.receive_unix_s = UnixNow();
-    const bool queued = pool_->Submit(req->session_id(), [this, reactor, req, resp, timing]() mutable {
+    const bool queued = pool_->Submit(req->session_id(), [this, reactor, req, resp, timing](WorkerPool::Clock::duration waited) mutable {
       timing.started = std::chrono::steady_clock::now();
+      timing.waited_for_worker_ms = std::chrono::duration<double, std::milli>(waited).count();
       service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, const v1::Localization& r) {
         if (st.ok()) {
           *resp = r;

@@ -30,6 +30,11 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                    .Help("Resent frames answered from the store")
                    .Register(*registry_)
                    .Add({});
+  shed_ = &prometheus::BuildCounter()
+               .Name("ulysse_frames_shed_total")
+               .Help("Frames refused unprocessed (RESOURCE_EXHAUSTED): they waited too long for a worker")
+               .Register(*registry_)
+               .Add({});
   stage_seconds_ = &prometheus::BuildHistogram()
                         .Name("ulysse_stage_seconds")
                         .Help("Per-frame latency by stage")
@@ -77,6 +82,8 @@ void Metrics::FrameProcessed(const std::string& status, double queue_ms, double 
 }
 
 void Metrics::FrameReplayed() { replayed_->Increment(); }
+
+void Metrics::FrameShed() { shed_->Increment(); }
 
 void Metrics::Error(const std::string& rpc, const std::string& code) {
   errors_->Add({{"rpc", rpc}, {"code", code}}).Increment();

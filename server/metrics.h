@@ -26,6 +26,8 @@ class Metrics {
   void FrameProcessed(const std::string& status, double queue_ms, double decode_ms,
                       double track_ms, double persist_ms, double total_ms);
   void FrameReplayed();
+  // A frame refused unprocessed because it waited too long for a worker.
+  void FrameShed();
   // A refused request, by gRPC status code name.
   void Error(const std::string& rpc, const std::string& code);
   void SetActiveSessions(double n);
@@ -42,6 +44,7 @@ class Metrics {
   prometheus::Family<prometheus::Counter>* frames_;
   prometheus::Family<prometheus::Counter>* errors_;
   prometheus::Counter* replayed_;
+  prometheus::Counter* shed_;
   prometheus::Family<prometheus::Histogram>* stage_seconds_;
   prometheus::Gauge* active_sessions_;
   prometheus::Gauge* queue_depth_;

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/core.hpp>
+
 #include "core/base/error.h"
 #include "server/log.h"
 
@@ -33,6 +35,9 @@ void Server::Start() {
   std::filesystem::create_directories(config_.data_dir, ec);
   if (ec) throw Error("--data-dir: cannot create '" + config_.data_dir + "': " + ec.message());
   if (!config_.tokens_file.empty()) auth_ = Authenticator::FromFile(config_.tokens_file);
+  // The workers already run one frame per core; OpenCV's own thread pool on
+  // top would only oversubscribe the cores and add latency.
+  cv::setNumThreads(1);
 
   SqliteOptions sqlite;
   sqlite.synchronous_full = config_.sync_full;
@@ -43,6 +48,7 @@ void Server::Start() {
   options.max_sessions = config_.max_sessions;
   options.max_model_bytes = config_.max_model_bytes;
   options.history_size = config_.history_size;
+  options.max_queue_wait_ms = config_.max_queue_wait_ms;
   options.image.max_width = config_.max_image_width;
   options.image.max_height = config_.max_image_height;
   service_ = std::make_unique<SessionService>(storage_.get(), &metrics_, options);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <set>
 #include <cstdio>
 
@@ -29,6 +30,14 @@ double UnixNow() {
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the calling thread: what a frame's work costs, whatever else
+// the machine is doing (wall-clock stage times grow under load).
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 std::string Hex(const unsigned char* p, size_t n) {
@@ -560,6 +569,18 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
     return;
   }
 
+  const double waited_ms = timing.waited_for_worker_ms;
+  if (waited_ms > options_.max_queue_wait_ms) {
+    lock.unlock();
+    if (metrics_) metrics_->FrameShed();
+    char message[160];
+    std::snprintf(message, sizeof message,
+                  "the server is over capacity: frame %lld waited %.0f ms for a worker (limit %.0f ms); not processed",
+                  static_cast<long long>(frame.sequence()), waited_ms, options_.max_queue_wait_ms);
+    return refuse({StatusCode::RESOURCE_EXHAUSTED, message});
+  }
+
+  const double cpu_start_ms = ThreadCpuMs();
   Odometry odometry;
   std::string error;
   if (!ToOdometry(frame, &odometry, &error)) return refuse(Invalid(error));
@@ -571,6 +592,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   const double decode_ms = MsSince(t_decode);
 
   const LocalizerState before = rt->localizer->state();
+  const double cpu_track_start_ms = ThreadCpuMs();
   StepResult step;
   if (frame.force_m3() && rt->config.strategy != "m3") {
     TrackerConfig m3 = rt->config;
@@ -583,6 +605,8 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
     step = rt->localizer->Step(gray, odometry);
   }
 
+  const double track_cpu_ms = ThreadCpuMs() - cpu_track_start_ms;
+
   auto result = std::make_shared<v1::Localization>();
   FromStepResult(step, result.get());
   result->set_session_id(frame.session_id());
@@ -592,6 +616,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   auto* times = result->mutable_times();
   times->set_queue_ms(std::chrono::duration<double, std::milli>(timing.started - timing.received).count());
   times->set_decode_ms(decode_ms);
+  times->set_track_cpu_ms(track_cpu_ms);
 
   internal::SessionRecord record = rt->record;
   v1::Session& s = *record.mutable_session();
@@ -627,6 +652,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   std::string overlay;
   if (frame.want_overlay()) overlay = RenderOverlayPng(gray, *rt->model, rt->camera, *result);
   lock.unlock();
+  const double worker_cpu_ms = ThreadCpuMs() - cpu_start_ms;
 
   const auto t_persist = std::chrono::steady_clock::now();
   const double track_ms = step.times.total_ms;
@@ -651,6 +677,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
     v1::Localization reply = *result;
     const double persist_ms = MsSince(t_persist);
     reply.mutable_times()->set_persist_ms(persist_ms);
+    reply.mutable_times()->set_worker_cpu_ms(worker_cpu_ms);
     reply.set_server_reply_unix_s(UnixNow());
     if (!overlay.empty()) reply.set_overlay_png(overlay);
     if (metrics) metrics->FrameProcessed(status_label, queue_ms, decode_ms, track_ms, persist_ms, MsSince(received));

@@ -9,12 +9,16 @@ WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued) {
 WorkerPool::~WorkerPool() { Shutdown(); }
 
 bool WorkerPool::Submit(const std::string& key, std::function<void()> task) {
+  return Submit(key, TimedTask([task = std::move(task)](Clock::duration) { task(); }));
+}
+
+bool WorkerPool::Submit(const std::string& key, TimedTask task) {
   {
     std::lock_guard lock(mutex_);
     if (stopping_ || queued_ >= max_queued_) return false;
     ++queued_;
     if (key.empty()) {
-      unordered_.push_back(std::move(task));
+      unordered_.push_back({std::move(task), Clock::now()});
     } else {
       auto& strand = strands_[key];
       if (!strand) {
@@ -24,6 +28,7 @@ bool WorkerPool::Submit(const std::string& key, std::function<void()> task) {
       strand->tasks.push_back(std::move(task));
       if (!strand->scheduled) {
         strand->scheduled = true;
+        strand->ready_since = Clock::now();
         ready_.push_back(strand);
       }
     }
@@ -55,7 +60,8 @@ void WorkerPool::Loop() {
   for (;;) {
     cv_.wait(lock, [&] { return !ready_.empty() || !unordered_.empty() || (stopping_ && queued_ == 0); });
     if (ready_.empty() && unordered_.empty()) return;  // stopping and drained
-    std::function<void()> task;
+    TimedTask task;
+    Clock::time_point next_in_line;
     std::shared_ptr<Strand> strand;
     // Alternate fairly: ordered strands first, then unordered tasks.
     if (!ready_.empty()) {
@@ -63,13 +69,15 @@ void WorkerPool::Loop() {
       ready_.pop_front();
       task = std::move(strand->tasks.front());
       strand->tasks.pop_front();
+      next_in_line = strand->ready_since;
     } else {
-      task = std::move(unordered_.front());
+      task = std::move(unordered_.front().task);
+      next_in_line = unordered_.front().queued_at;
       unordered_.pop_front();
     }
     --queued_;
     lock.unlock();
-    task();
+    task(Clock::now() - next_in_line);
     task = nullptr;
     lock.lock();
     if (strand) {
@@ -79,6 +87,7 @@ void WorkerPool::Loop() {
         auto it = strands_.find(strand->key);
         if (it != strands_.end() && it->second == strand) strands_.erase(it);
       } else {
+        strand->ready_since = Clock::now();
         ready_.push_back(strand);
         cv_.notify_one();
       }

@@ -3,6 +3,7 @@
 // (a session id) run one at a time in submission order; different keys run
 // in parallel. Keys take turns (one task each) so that one busy session does
 // not starve the others. Nothing here knows about gRPC.
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -17,6 +18,13 @@ namespace ulysse::server {
 
 class WorkerPool {
  public:
+  using Clock = std::chrono::steady_clock;
+  // A task told how long it waited for a worker once it was next in line:
+  // since it reached the front of its key's strand (or was queued, without a
+  // key). That is the pool's backlog; the time spent behind earlier tasks of
+  // the same key is the submitter's own doing and is not counted.
+  using TimedTask = std::function<void(Clock::duration waited_for_worker)>;
+
   WorkerPool(int threads, int max_queued);
   ~WorkerPool();  // Shutdown()
   WorkerPool(const WorkerPool&) = delete;
@@ -25,6 +33,7 @@ class WorkerPool {
   // Queues `task` under `key` (empty: no ordering). False when `max_queued`
   // tasks are already waiting or the pool is shut down: the caller answers
   // RESOURCE_EXHAUSTED (or UNAVAILABLE) and the task is dropped.
+  bool Submit(const std::string& key, TimedTask task);
   bool Submit(const std::string& key, std::function<void()> task);
   // Tasks queued, not yet started.
   int Queued() const;
@@ -33,9 +42,14 @@ class WorkerPool {
 
  private:
   struct Strand {
-    std::deque<std::function<void()>> tasks;
+    std::deque<TimedTask> tasks;
     std::string key;
     bool scheduled = false;  // in ready_ or running
+    Clock::time_point ready_since;  // when its front task became next in line
+  };
+  struct Unordered {
+    TimedTask task;
+    Clock::time_point queued_at;
   };
   void Loop();
 
@@ -44,7 +58,7 @@ class WorkerPool {
   std::condition_variable cv_;
   std::unordered_map<std::string, std::shared_ptr<Strand>> strands_;
   std::deque<std::shared_ptr<Strand>> ready_;
-  std::deque<std::function<void()>> unordered_;
+  std::deque<Unordered> unordered_;
   int queued_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> threads_;

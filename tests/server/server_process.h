@@ -3,6 +3,7 @@
 // loopback port (127.0.0.1:0, the bound port read back from its JSON log)
 // with a temporary data directory, stopped by SIGTERM or killed by SIGKILL;
 // and a small simulated airlock run generated once per test executable.
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -20,6 +21,7 @@
 
 #include <ulysse/client.h>
 
+#include "client/cli/sequence_messages.h"
 #include "core/io/sequence.h"
 #include "sim/run_generator.h"
 #include "sim/site.h"
@@ -64,6 +66,11 @@ class ServerProcess {
     log_ = data_dir_.parent_path() / ("server-" + std::to_string(++starts_) + ".log");
     std::vector<std::string> args{ServerBinary(), "--listen-address", "127.0.0.1:" + std::to_string(port_),
                                   "--data-dir", data_dir_.string(), "--log-level", "info"};
+    // Load shedding would make these tests' bursts depend on the machine's
+    // speed: it is off unless a test asks for it (service_shedding_test).
+    if (std::find(extra_.begin(), extra_.end(), "--max-queue-wait-ms") == extra_.end()) {
+      args.insert(args.end(), {"--max-queue-wait-ms", "600000"});
+    }
     args.insert(args.end(), extra_.begin(), extra_.end());
     pid_ = fork();
     if (pid_ == 0) {
@@ -170,57 +177,19 @@ inline const Sequence& AirlockRun(int frames = 12) {
   return seq;
 }
 
-inline v1::Pose ToPose(const Rigid3& r) {
-  v1::Pose p;
-  p.mutable_translation()->set_x(r.translation.x());
-  p.mutable_translation()->set_y(r.translation.y());
-  p.mutable_translation()->set_z(r.translation.z());
-  p.mutable_rotation()->set_x(r.rotation.x());
-  p.mutable_rotation()->set_y(r.rotation.y());
-  p.mutable_rotation()->set_z(r.rotation.z());
-  p.mutable_rotation()->set_w(r.rotation.w());
-  return p;
-}
-
-inline Rigid3 FromPose(const v1::Pose& p) {
-  return Rigid3(Eigen::Quaterniond(p.rotation().w(), p.rotation().x(), p.rotation().y(), p.rotation().z()),
-                Vector3(p.translation().x(), p.translation().y(), p.translation().z()));
-}
+// The CLI's translation of a sequence into messages (one implementation for
+// the tools and the tests), under the tests' short names.
+inline v1::Pose ToPose(const Rigid3& r) { return cli::ToPose(r); }
+inline Rigid3 FromPose(const v1::Pose& p) { return cli::ToRigid(p); }
 
 inline v1::CreateSessionRequest SessionFor(const Sequence& seq, const std::string& id, const std::string& model_id) {
-  v1::CreateSessionRequest r;
-  r.set_session_id(id);
-  r.set_model_id(model_id);
-  auto* c = r.mutable_camera();
-  c->set_width(seq.camera.width);
-  c->set_height(seq.camera.height);
-  c->set_fx(seq.camera.fx);
-  c->set_fy(seq.camera.fy);
-  c->set_cx(seq.camera.cx);
-  c->set_cy(seq.camera.cy);
-  if (seq.camera.HasDistortion()) {
-    for (double d : seq.camera.distortion) c->add_distortion(d);
-  }
-  r.mutable_motion()->set_model(seq.motion == MotionModel::kFree ? v1::MOTION_MODEL_FREE : v1::MOTION_MODEL_PLANAR);
-  r.mutable_motion()->mutable_up()->set_x(seq.up.x());
-  r.mutable_motion()->mutable_up()->set_y(seq.up.y());
-  r.mutable_motion()->mutable_up()->set_z(seq.up.z());
-  *r.mutable_initial_world_from_cam() = ToPose(*seq.initial_world_from_cam);
-  return r;
+  return cli::SessionRequestFromSequence(seq, id, model_id);
 }
 
 inline v1::Frame FrameOf(const Sequence& seq, const std::string& session, size_t index, int64_t sequence) {
-  v1::Frame f;
-  f.set_session_id(session);
-  f.set_sequence(sequence);
-  f.set_timestamp(seq.frames[index].timestamp);
-  f.mutable_image()->set_encoded(ReadFileBytes(seq.frames[index].path.string()));
-  for (const StampedPose& o : seq.odometry) {
-    if (std::abs(o.timestamp - seq.frames[index].timestamp) < 1e-3) {
-      *f.mutable_odometry()->mutable_absolute() = ToPose(o.pose);
-    }
-  }
-  return f;
+  v1::Image image;
+  image.set_encoded(ReadFileBytes(seq.frames[index].path.string()));
+  return cli::FrameFromSequence(seq, index, sequence, session, image);
 }
 
 inline const StampedPose* TruthAt(const Sequence& seq, double t) {

@@ -1,4 +1,5 @@
-// WorkerPool: per-key order, parallelism across keys, bounded queue.
+// WorkerPool: per-key order, parallelism across keys, bounded queue, the
+// wait for a worker that load shedding reads.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -67,6 +68,47 @@ TEST(WorkerPool, FullQueueRefusesInsteadOfGrowing) {
   pool.Shutdown();
   EXPECT_EQ(pool.Queued(), 0);
   EXPECT_FALSE(pool.Submit("a", [] {}));  // shut down
+}
+
+// The wait a task is told about is the pool's backlog: a task stuck behind
+// its own key's earlier task while a worker is free waited for nothing; a
+// task of another key with no free worker waited for the busy one.
+TEST(WorkerPool, WaitForWorkerCountsTheBacklogNotTheKeysOwnTasks) {
+  using namespace std::chrono_literals;
+  const auto hold = 300ms;
+  {
+    WorkerPool pool(2, 10);  // a worker stays free throughout
+    std::atomic<bool> first_started{false};
+    std::atomic<double> second_waited_ms{-1};
+    ASSERT_TRUE(pool.Submit("a", [&] {
+      first_started = true;
+      std::this_thread::sleep_for(hold);
+    }));
+    while (!first_started) std::this_thread::yield();
+    ASSERT_TRUE(pool.Submit("a", WorkerPool::TimedTask([&](WorkerPool::Clock::duration waited) {
+      second_waited_ms = std::chrono::duration<double, std::milli>(waited).count();
+    })));
+    pool.Shutdown();
+    // It ran about 300 ms after its submission, but was next in line for
+    // only the moment between its predecessor's end and its start.
+    EXPECT_GE(second_waited_ms.load(), 0.0);
+    EXPECT_LT(second_waited_ms.load(), 150.0);
+  }
+  {
+    WorkerPool pool(1, 10);  // the only worker is busy
+    std::atomic<bool> first_started{false};
+    std::atomic<double> other_waited_ms{-1};
+    ASSERT_TRUE(pool.Submit("a", [&] {
+      first_started = true;
+      std::this_thread::sleep_for(hold);
+    }));
+    while (!first_started) std::this_thread::yield();
+    ASSERT_TRUE(pool.Submit("b", WorkerPool::TimedTask([&](WorkerPool::Clock::duration waited) {
+      other_waited_ms = std::chrono::duration<double, std::milli>(waited).count();
+    })));
+    pool.Shutdown();
+    EXPECT_GE(other_waited_ms.load(), 200.0);
+  }
 }
 
 }  // namespace
