@@ -7,6 +7,8 @@ if(NOT ULYSSE_BUILD_SERVER)
   endforeach()
   list(REMOVE_ITEM cli_srcs ${CMAKE_CURRENT_SOURCE_DIR}/cli/service_util.cc)
 endif()
+# A library of its own: the service's tests speak to the server through it too.
+list(REMOVE_ITEM cli_srcs ${CMAKE_CURRENT_SOURCE_DIR}/cli/sequence_messages.cc)
 add_executable(ulysse ${cli_srcs})
 target_link_libraries(ulysse PRIVATE ulysse_core ulysse_sim CLI11::CLI11 spdlog::spdlog
   nlohmann_json::nlohmann_json opencv_imgcodecs)
@@ -24,6 +26,11 @@ if(ULYSSE_BUILD_SERVER)
   install(TARGETS ulysse_client EXPORT ulysseTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES lib/ulysse/client.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ulysse)
   target_link_libraries(ulysse PRIVATE ulysse_client)
+
+  # A sequence directory as session and frame messages (stream, replay, tests).
+  add_library(ulysse_sequence_messages STATIC cli/sequence_messages.cc)
+  target_link_libraries(ulysse_sequence_messages PUBLIC ulysse_core ulysse_proto opencv_imgcodecs)
+  target_link_libraries(ulysse PRIVATE ulysse_sequence_messages)
 
   add_executable(ulysse_client_example examples/localize_once.cc)
   target_link_libraries(ulysse_client_example PRIVATE ulysse_client)

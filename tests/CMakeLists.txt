@@ -36,10 +36,21 @@ endforeach()
 if(ULYSSE_BUILD_SERVER)
   # The service: unit tests of its parts and end-to-end tests that start the
   # real ulysse-server binary on loopback.
-  ulysse_add_tests(server ulysse_server ulysse_client ulysse_sim)
+  ulysse_add_tests(server ulysse_server ulysse_client ulysse_sequence_messages ulysse_sim)
   file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
   foreach(src ${server_tests})
     get_filename_component(stem ${src} NAME_WE)
     add_dependencies(server_${stem} ulysse-server ulysse)
   endforeach()
+
+  # find_package(ulysse) as another project sees it: install this (built) tree
+  # into a scratch prefix, build client/examples stand-alone against it, run it.
+  add_test(NAME client_find_package COMMAND ${CMAKE_COMMAND}
+    -DULYSSE_BUILD_DIR=${CMAKE_BINARY_DIR}
+    -DEXAMPLE_SOURCE_DIR=${ULYSSE_ROOT}/client/examples
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/client/find_package_test.cmake)
+  set_tests_properties(client_find_package PROPERTIES LABELS server TIMEOUT 240)
 endif()

@@ -3,7 +3,8 @@
 // sequence's frames (forwards then backwards, so that the motion stays
 // continuous) at HZ for S seconds. Reports frames sent and answered,
 // throughput, latency percentiles, errors by status code and each robot's
-// accuracy against the ground truth (sessions must not mix).
+// accuracy against the ground truth (sessions must not mix), and the server's
+// own stage times (queue, decode, tracker wall and CPU, persistence).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -34,6 +35,38 @@ struct ReplayOptions {
   bool keep = false;        // keep the sessions afterwards
   bool json = false;
   int max_in_flight = 4;
+  bool raw = false;         // send raw GRAY8 pixels instead of the PNG/JPEG files
+};
+
+// Sums of the server's stage times (milliseconds) over answered frames.
+struct ServerTimes {
+  int64_t frames = 0;
+  double queue = 0, decode = 0, track = 0, track_cpu = 0, worker_cpu = 0, persist = 0, total = 0;
+  std::vector<double> totals;  // receive to reply, per frame
+
+  void Add(const v1::Localization& r) {
+    ++frames;
+    queue += r.times().queue_ms();
+    decode += r.times().decode_ms();
+    track += r.times().track_ms();
+    track_cpu += r.times().track_cpu_ms();
+    worker_cpu += r.times().worker_cpu_ms();
+    persist += r.times().persist_ms();
+    const double t = (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3;
+    total += t;
+    totals.push_back(t);
+  }
+  void Merge(const ServerTimes& o) {
+    frames += o.frames;
+    queue += o.queue;
+    decode += o.decode;
+    track += o.track;
+    track_cpu += o.track_cpu;
+    worker_cpu += o.worker_cpu;
+    persist += o.persist;
+    total += o.total;
+    totals.insert(totals.end(), o.totals.begin(), o.totals.end());
+  }
 };
 
 struct RobotReport {
@@ -43,6 +76,7 @@ struct RobotReport {
   double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
   int64_t scored = 0;
   int64_t reconnects = 0;
+  ServerTimes server;
 };
 
 double Percentile(std::vector<double> v, double p) {
@@ -66,7 +100,8 @@ int RunReplay(const ReplayOptions& o) {
   if (!(o.duration_s > 0)) throw Error("--duration: must be > 0");
   const Sequence seq = LoadSequence(o.sequence);
   if (seq.frames.empty()) throw Error(o.sequence + ": the sequence has no frames");
-  const std::vector<std::string> frames = LoadFrameBytes(seq);
+  const std::vector<v1::Image> frames =
+      LoadFrameImages(seq, o.raw ? FrameImageMode::kRawGray8 : FrameImageMode::kEncoded);
   std::vector<std::optional<Rigid3>> truth;
   for (const FrameRef& f : seq.frames) truth.push_back(GroundTruthAt(seq, f.timestamp));
   const std::string prefix = o.prefix.empty() ? "replay-" + std::to_string(getpid()) : o.prefix;
@@ -123,6 +158,7 @@ int RunReplay(const ReplayOptions& o) {
             ++total_errors;
             continue;
           }
+          if (!r.replayed()) rep.server.Add(r);
           if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
           if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
           if (r.status() == v1::TRACK_STATUS_LOST) ++rep.lost;
@@ -144,11 +180,7 @@ int RunReplay(const ReplayOptions& o) {
         std::this_thread::sleep_until(next);
         if (std::chrono::steady_clock::now() >= end) break;
         const size_t index = PingPong(k, frames.size());
-        v1::Frame f;
-        f.set_session_id(id);
-        f.set_sequence(k);
-        f.set_timestamp(seq.frames[index].timestamp);
-        f.mutable_image()->set_encoded(frames[index]);
+        v1::Frame f = FrameFromSequence(seq, index, k, id, frames[index]);
         {
           std::lock_guard lock(mutex);
           sent_at[k] = std::chrono::steady_clock::now();
@@ -188,12 +220,14 @@ int RunReplay(const ReplayOptions& o) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<double> all;
+  ServerTimes server;
   std::map<std::string, int64_t> errors;
   int64_t sent = 0, answered = 0;
   nlohmann::json robots = nlohmann::json::array();
   for (int i = 0; i < o.robots; ++i) {
     const RobotReport& r = reports[i];
     all.insert(all.end(), r.latencies_ms.begin(), r.latencies_ms.end());
+    server.Merge(r.server);
     for (auto& [k, v] : r.errors) errors[k] += v;
     sent += r.sent;
     answered += r.answered;
@@ -209,6 +243,17 @@ int RunReplay(const ReplayOptions& o) {
                       {"mean_rotation_error_deg", r.scored ? r.sum_r_err / r.scored : 0.0},
                       {"reconnects", r.reconnects}});
   }
+  const double n = std::max<int64_t>(1, server.frames);
+  const nlohmann::json server_json = {{"frames", server.frames},
+                                      {"mean_queue", server.queue / n},
+                                      {"mean_decode", server.decode / n},
+                                      {"mean_track", server.track / n},
+                                      {"mean_track_cpu", server.track_cpu / n},
+                                      {"mean_worker_cpu", server.worker_cpu / n},
+                                      {"mean_persist", server.persist / n},
+                                      {"mean_total", server.total / n},
+                                      {"p50_total", Percentile(server.totals, 0.5)},
+                                      {"p99_total", Percentile(server.totals, 0.99)}};
   nlohmann::json j = {{"robots", o.robots},
                       {"rate_hz", o.rate_hz},
                       {"duration_s", elapsed},
@@ -221,6 +266,8 @@ int RunReplay(const ReplayOptions& o) {
                         {"p99", Percentile(all, 0.99)},
                         {"max", all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())}}},
                       {"errors", errors},
+                      {"image", o.raw ? "raw GRAY8" : "encoded file bytes"},
+                      {"server_ms", server_json},
                       {"per_robot", robots}};
   if (!o.keep) {
     for (int i = 0; i < o.robots; ++i) admin.DeleteSession(prefix + "-" + std::to_string(i));
@@ -232,6 +279,10 @@ int RunReplay(const ReplayOptions& o) {
                 elapsed, static_cast<long long>(sent), static_cast<long long>(answered), answered / elapsed);
     std::printf("latency ms: p50 %.1f  p95 %.1f  p99 %.1f  max %.1f\n", Percentile(all, 0.5), Percentile(all, 0.95),
                 Percentile(all, 0.99), all.empty() ? 0.0 : *std::max_element(all.begin(), all.end()));
+    std::printf("server ms per frame (mean): queue %.2f  decode %.2f  track %.2f (CPU %.2f)  worker CPU %.2f  persist %.2f"
+                "  receive-to-reply %.2f (p99 %.2f)\n",
+                server.queue / n, server.decode / n, server.track / n, server.track_cpu / n, server.worker_cpu / n,
+                server.persist / n, server.total / n, Percentile(server.totals, 0.99));
     std::printf("errors:%s\n", errors.empty() ? " none" : "");
     for (auto& [k, v] : errors) std::printf("  %s %lld\n", k.c_str(), static_cast<long long>(v));
     for (const auto& r : robots) {
@@ -255,6 +306,7 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--prefix", o->prefix, "session id prefix (default replay-<pid>)");
   sub->add_option("--max-in-flight", o->max_in_flight, "unanswered frames per robot")->capture_default_str();
   sub->add_flag("--keep", o->keep, "keep the sessions afterwards");
+  sub->add_flag("--raw", o->raw, "send raw GRAY8 pixels (no decoding on the server) instead of the image files");
   sub->add_flag("--json", o->json, "JSON report");
   return Command{sub, [o] { return RunReplay(*o); }};
 });

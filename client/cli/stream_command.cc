@@ -2,19 +2,25 @@
 // acts as the robot of a recorded or simulated run. Uploads the model and
 // creates the session from the manifest when needed (an existing session
 // resumes after its last acknowledged frame), streams the frames through a
-// reconnecting RobotStream, prints each result, writes --out (TUM) and the
+// reconnecting RobotStream, prints each result, writes --out (TUM), the
+// server's overlays (--overlays DIR), a top-view plot (--plot) and the
 // accuracy summary when the sequence has ground truth.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "client/cli/cli_util.h"
 #include "client/cli/commands.h"
 #include "client/cli/service_util.h"
 #include "core/base/error.h"
 #include "core/io/trajectory_eval.h"
+#include "core/viz/trajectory_plot.h"
 
 namespace ulysse::cli {
 namespace {
@@ -23,16 +29,25 @@ struct StreamOptions {
   ServiceFlags service;
   std::string sequence;
   std::string session;
+  std::string init = "auto";  // the session's first pose, when it is created
   double rate_hz = 0;  // 0: as fast as the server answers
   std::string out;
+  std::string overlays;  // folder: the server draws each frame's overlay
+  std::string plot;
   int max_frames = 0;
   bool json = false;
   bool quiet = false;
 };
 
 int RunStream(const StreamOptions& o) {
+  const InitialPoseSource init = ParseInitialPoseSource(o.init, "--init");
   const Sequence seq = LoadSequence(o.sequence);
   if (seq.frames.empty()) throw Error(o.sequence + ": the sequence has no frames");
+  if (!o.overlays.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.overlays, ec);
+    if (ec) throw Error("--overlays: cannot create '" + o.overlays + "': " + ec.message());
+  }
   const std::string session_id = o.session.empty() ? seq.directory.filename().string() : o.session;
   Client client(MakeClientOptions(o.service));
 
@@ -42,7 +57,7 @@ int RunStream(const StreamOptions& o) {
     v1::Model model;
     s = client.UploadModel(ModelRequestFromFile(seq.model_path.string()), &model);
     if (!s.ok()) return ReportError("stream: upload model", s);
-    s = client.CreateSession(SessionRequestFromSequence(seq, session_id, model.model_id()), &session);
+    s = client.CreateSession(SessionRequestFromSequence(seq, session_id, model.model_id(), init), &session);
     if (!s.ok()) return ReportError("stream: create session", s);
     std::fprintf(stderr, "session %s created (initial pose by %s, %.3f px)\n", session_id.c_str(),
                  session.initial_method().c_str(), session.initial_error_px());
@@ -63,21 +78,10 @@ int RunStream(const StreamOptions& o) {
     const auto period = o.rate_hz > 0 ? std::chrono::duration<double>(1.0 / o.rate_hz) : std::chrono::duration<double>(0);
     auto next = std::chrono::steady_clock::now();
     for (int64_t i = first; i <= last; ++i) {
-      v1::Frame f;
-      f.set_session_id(session_id);
-      f.set_sequence(i);
-      f.set_timestamp(seq.frames[i].timestamp);
-      f.mutable_image()->set_encoded(ReadFileBytes(seq.frames[i].path.string()));
-      if (auto odom = OdometryAt(seq, seq.frames[i].timestamp)) {
-        auto* p = f.mutable_odometry()->mutable_absolute();
-        p->mutable_translation()->set_x(odom->translation.x());
-        p->mutable_translation()->set_y(odom->translation.y());
-        p->mutable_translation()->set_z(odom->translation.z());
-        p->mutable_rotation()->set_x(odom->rotation.x());
-        p->mutable_rotation()->set_y(odom->rotation.y());
-        p->mutable_rotation()->set_z(odom->rotation.z());
-        p->mutable_rotation()->set_w(odom->rotation.w());
-      }
+      v1::Image image;
+      image.set_encoded(ReadFileBytes(seq.frames[i].path.string()));
+      v1::Frame f = FrameFromSequence(seq, static_cast<size_t>(i), i, session_id, image);
+      f.set_want_overlay(!o.overlays.empty());
       if (!stream->Send(std::move(f))) return;
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       std::this_thread::sleep_until(next);
@@ -96,6 +100,13 @@ int RunStream(const StreamOptions& o) {
       continue;
     }
     trajectory.push_back({r.timestamp(), ToRigid(r.world_from_cam())});
+    if (!o.overlays.empty() && !r.overlay_png().empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%05lld.png", static_cast<long long>(r.sequence()));
+      std::ofstream png(std::filesystem::path(o.overlays) / name, std::ios::binary);
+      png << r.overlay_png();
+      if (!png) std::fprintf(stderr, "ulysse stream: cannot write %s/%s\n", o.overlays.c_str(), name);
+    }
     if (o.json) {
       std::printf("%s\n", ToJson(r).c_str());
     } else if (!o.quiet) {
@@ -111,6 +122,20 @@ int RunStream(const StreamOptions& o) {
   stream->Close();
   sender.join();
   if (!o.out.empty()) WriteTum(trajectory, o.out);
+  if (!o.plot.empty()) {
+    // Odometry drawn in the world frame: aligned on the first estimate.
+    std::vector<Vector3> truth, odometry, estimate;
+    std::optional<Rigid3> odometry_align;
+    for (const StampedPose& p : trajectory) {
+      estimate.push_back(p.pose.translation);
+      if (auto gt = GroundTruthAt(seq, p.timestamp)) truth.push_back(gt->translation);
+      if (auto odom = OdometryAt(seq, p.timestamp)) {
+        if (!odometry_align) odometry_align = p.pose * odom->Inverse();
+        odometry.push_back((*odometry_align * *odom).translation);
+      }
+    }
+    WritePng(PlotRunTopView(truth, odometry, estimate, seq.up), o.plot);
+  }
   const RobotStreamStats st = stream->stats();
   std::fprintf(stderr, "frames %lld sent, %lld answered, %d refused, %lld reconnects, %lld resent\n",
                static_cast<long long>(st.sent), static_cast<long long>(st.answered), errors,
@@ -129,8 +154,13 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   AddServiceFlags(sub, &o->service);
   sub->add_option("--sequence", o->sequence, "sequence directory or manifest")->required();
   sub->add_option("--session", o->session, "session id (default: the sequence folder's name)");
+  sub->add_option("--init", o->init,
+                  "a new session's first pose: pose (the manifest's), correspondences (M1 + M2 on the server) or auto")
+      ->capture_default_str();
   sub->add_option("--rate", o->rate_hz, "frames per second (0: as fast as answered)")->capture_default_str();
   sub->add_option("--out", o->out, "write the trajectory (TUM)");
+  sub->add_option("--overlays", o->overlays, "folder: write the server's overlay PNG of every frame");
+  sub->add_option("--plot", o->plot, "top-view PNG of ground truth, odometry and estimate");
   sub->add_option("--max-frames", o->max_frames, "stop after this many frames");
   sub->add_flag("--json", o->json, "print each result as JSON");
   sub->add_flag("--quiet", o->quiet, "print only the summary");

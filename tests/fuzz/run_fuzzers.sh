@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets with clang (build-fuzz/) and runs each for a
 # bounded time: ULYSSE_FUZZ_SECONDS (default 30) per target. Exit non-zero
 # when a fuzzer finds a crash (its reproducer stays in build-fuzz/fuzz-out/).
-# CI hook: tests/fuzz/run_fuzzers.sh with ULYSSE_FUZZ_SECONDS=60.
+# CI (.ci/run) runs it after scripts/test with ULYSSE_FUZZ_SECONDS=60.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${ULYSSE_FUZZ_BUILD_DIR:-$root/build-fuzz}
