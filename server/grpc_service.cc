@@ -112,17 +112,13 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       ++in_flight_;
       FrameTiming timing;
       timing.receive_unix_s = UnixNow();
-      const bool queued = owner_->pool_->Submit(session_id_, [this, frame, index, timing](WorkerPool::Clock::duration waited) mutable {
+      refusal = owner_->SubmitFrame(session_id_, frame->sequence(), [this, frame, index, timing]() mutable {
         timing.started = std::chrono::steady_clock::now();
-        timing.waited_for_worker_ms = std::chrono::duration<double, std::milli>(waited).count();
         owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, const v1::Localization& r) {
           Completed(index, frame->sequence(), s, r);
         });
       });
-      if (!queued) {
-        --in_flight_;
-        refusal = owner_->draining() ? kDraining : kBusy;
-      }
+      if (!refusal.ok()) --in_flight_;
     }
     if (!refusal.ok()) {
       owner_->Refused("Localize", refusal);
@@ -225,9 +221,30 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
 };
 
 GrpcService::GrpcService(SessionService* service, WorkerPool* pool, const Authenticator* auth, Metrics* metrics,
-                         int max_pending_per_stream)
+                         int max_pending_per_stream, double max_queue_wait_ms)
     : service_(service), pool_(pool), auth_(auth), metrics_(metrics),
-      max_pending_per_stream_(std::max(1, max_pending_per_stream)) {}
+      max_pending_per_stream_(std::max(1, max_pending_per_stream)), max_queue_wait_ms_(max_queue_wait_ms) {}
+
+Status GrpcService::SubmitFrame(const std::string& session_id, int64_t sequence, std::function<void()> task) {
+  switch (pool_->Submit(session_id, std::move(task), max_queue_wait_ms_)) {
+    case WorkerPool::Admission::kQueued:
+      return Status::OK;
+    case WorkerPool::Admission::kOverloaded: {
+      if (metrics_) metrics_->FrameShed();
+      char message[200];
+      std::snprintf(message, sizeof message,
+                    "the server is over capacity: frame %lld would wait more than %.0f ms behind other robots' "
+                    "frames; not processed (send the next one)",
+                    static_cast<long long>(sequence), max_queue_wait_ms_);
+      return {StatusCode::RESOURCE_EXHAUSTED, message};
+    }
+    case WorkerPool::Admission::kFull:
+      return draining_ ? kDraining : kBusy;
+    case WorkerPool::Admission::kStopped:
+      break;
+  }
+  return kDraining;
+}
 
 Status GrpcService::Check(grpc::CallbackServerContext* ctx, Action action, const std::string& session_id,
                           Principal* principal) const {
@@ -250,7 +267,7 @@ grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, c
   Principal principal;
   Status s = draining_ ? kDraining : Check(ctx, action, session_id, &principal);
   if (s.ok()) {
-    const bool queued = pool_->Submit(strand, [this, reactor, rpc, fn]() mutable {
+    const bool queued = WorkerPool::Admission::kQueued == pool_->Submit(strand, [this, reactor, rpc, fn]() mutable {
       Status result;
       try {
         result = fn();
@@ -320,9 +337,8 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
   if (s.ok()) {
     FrameTiming timing;
     timing.receive_unix_s = UnixNow();
-    const bool queued = pool_->Submit(req->session_id(), [this, reactor, req, resp, timing](WorkerPool::Clock::duration waited) mutable {
+    s = SubmitFrame(req->session_id(), req->sequence(), [this, reactor, req, resp, timing]() mutable {
       timing.started = std::chrono::steady_clock::now();
-      timing.waited_for_worker_ms = std::chrono::duration<double, std::milli>(waited).count();
       service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, const v1::Localization& r) {
         if (st.ok()) {
           *resp = r;
@@ -333,8 +349,7 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
       });
     });
     if (metrics_) metrics_->SetQueueDepth(pool_->Queued());
-    if (queued) return reactor;
-    s = draining_ ? kDraining : kBusy;
+    if (s.ok()) return reactor;
   }
   Refused("LocalizeFrame", s);
   reactor->Finish(s);

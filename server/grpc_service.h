@@ -24,8 +24,10 @@ class UnaryCall;
 
 class GrpcService final : public v1::Localizer::CallbackService {
  public:
+  // `max_queue_wait_ms`: frames are refused (RESOURCE_EXHAUSTED, shed) when
+  // the work queued ahead of them would make them wait longer than this.
   GrpcService(SessionService* service, WorkerPool* pool, const Authenticator* auth, Metrics* metrics,
-              int max_pending_per_stream);
+              int max_pending_per_stream, double max_queue_wait_ms);
 
   // Shutdown, step 1: new calls get UNAVAILABLE; open streams stop reading,
   // answer their in-flight frames, then end with UNAVAILABLE.
@@ -71,6 +73,9 @@ class GrpcService final : public v1::Localizer::CallbackService {
   grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, const char* rpc, Action action,
                                   const std::string& session_id, const std::string& strand, Fn fn);
   void Refused(const char* rpc, const grpc::Status& status);
+  // Queues a frame's work on its session's strand; OK, or the refusal to
+  // answer (over capacity: shed; queue full; shutting down).
+  grpc::Status SubmitFrame(const std::string& session_id, int64_t sequence, std::function<void()> task);
   void Register(FrameStream* stream);
   void Unregister(FrameStream* stream);
 
@@ -79,6 +84,7 @@ class GrpcService final : public v1::Localizer::CallbackService {
   const Authenticator* auth_;
   Metrics* metrics_;
   const int max_pending_per_stream_;
+  const double max_queue_wait_ms_;
   std::atomic<bool> draining_{false};
   mutable std::mutex streams_mutex_;
   std::set<FrameStream*> streams_;

@@ -48,12 +48,11 @@ void Server::Start() {
   options.max_sessions = config_.max_sessions;
   options.max_model_bytes = config_.max_model_bytes;
   options.history_size = config_.history_size;
-  options.max_queue_wait_ms = config_.max_queue_wait_ms;
   options.image.max_width = config_.max_image_width;
   options.image.max_height = config_.max_image_height;
   service_ = std::make_unique<SessionService>(storage_.get(), &metrics_, options);
   grpc_service_ = std::make_unique<GrpcService>(service_.get(), pool_.get(), &auth_, &metrics_,
-                                                config_.max_pending_per_stream);
+                                                config_.max_pending_per_stream, config_.max_queue_wait_ms);
 
   std::shared_ptr<grpc::ServerCredentials> creds;
   if (!config_.tls_cert.empty()) {

@@ -569,17 +569,6 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
     return;
   }
 
-  const double waited_ms = timing.waited_for_worker_ms;
-  if (waited_ms > options_.max_queue_wait_ms) {
-    lock.unlock();
-    if (metrics_) metrics_->FrameShed();
-    char message[160];
-    std::snprintf(message, sizeof message,
-                  "the server is over capacity: frame %lld waited %.0f ms for a worker (limit %.0f ms); not processed",
-                  static_cast<long long>(frame.sequence()), waited_ms, options_.max_queue_wait_ms);
-    return refuse({StatusCode::RESOURCE_EXHAUSTED, message});
-  }
-
   const double cpu_start_ms = ThreadCpuMs();
   Odometry odometry;
   std::string error;

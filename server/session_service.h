@@ -29,24 +29,14 @@ struct ServiceOptions {
   int max_sessions = 10000;
   int64_t max_model_bytes = 64 << 20;
   int history_size = 64;  // results answerable to a resent frame (memory and store)
-  // A frame that waited longer than this for a worker (once it was its
-  // session's next frame) is answered RESOURCE_EXHAUSTED unprocessed: past
-  // saturation the server sheds load instead of letting every robot's
-  // latency grow with the queue.
-  double max_queue_wait_ms = 50;
   ImageLimits image;
 };
 
-// When a frame arrived and when a worker took it, for the stage times and
-// load shedding.
+// When a frame arrived and when a worker took it, for the stage times.
 struct FrameTiming {
   double receive_unix_s = 0;
   std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
-  // How long it waited for a worker once it was its session's next frame
-  // (WorkerPool::TimedTask); the time behind the session's own earlier frames
-  // is not counted.
-  double waited_for_worker_ms = 0;
 };
 
 class SessionService {

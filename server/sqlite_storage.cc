@@ -1,5 +1,7 @@
 #include "server/sqlite_storage.h"
 
+#include <pthread.h>
+
 #include <condition_variable>
 #include <utility>
 
@@ -17,7 +19,16 @@ class Stmt {
       throw Error(std::string("sqlite prepare '") + sql + "': " + sqlite3_errmsg(db));
     }
   }
-  ~Stmt() { sqlite3_finalize(stmt_); }
+  // A statement prepared once and kept (the committer's, per frame): borrowed,
+  // reset and cleared instead of finalized.
+  Stmt(sqlite3* db, sqlite3_stmt* prepared) : db_(db), stmt_(prepared), owned_(false) {}
+  ~Stmt() {
+    if (owned_) {
+      sqlite3_finalize(stmt_);
+    } else {
+      Reset();
+    }
+  }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
@@ -63,7 +74,16 @@ class Stmt {
   }
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
+  bool owned_ = true;
 };
+
+sqlite3_stmt* PreparePersistent(sqlite3* db, const char* sql) {
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &stmt, nullptr) != SQLITE_OK) {
+    throw Error(std::string("sqlite prepare '") + sql + "': " + sqlite3_errmsg(db));
+  }
+  return stmt;
+}
 
 void Exec(sqlite3* db, const char* sql) {
   char* message = nullptr;
@@ -114,12 +134,24 @@ SqliteStorage::SqliteStorage(const std::filesystem::path& file, const SqliteOpti
     Exec(db_, "PRAGMA journal_mode=WAL");
     Exec(db_, options_.synchronous_full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
     Exec(db_, "PRAGMA foreign_keys=ON");
+    // Every session's row and recent results stay in memory: with SQLite's
+    // default 2 MiB cache each commit re-read its pages from the file.
+    Exec(db_, ("PRAGMA cache_size=" + std::to_string(-int64_t{options_.cache_mib} * 1024)).c_str());
     Exec(db_, kSchema);
+    put_result_ = PreparePersistent(db_, "INSERT OR REPLACE INTO results(session_id, sequence, result) VALUES(?,?,?)");
+    put_session_ = PreparePersistent(db_, "UPDATE sessions SET last_sequence=?, record=? WHERE session_id=?");
+    trim_results_ = PreparePersistent(db_, "DELETE FROM results WHERE session_id=? AND sequence <= ("
+                                           "SELECT sequence FROM results WHERE session_id=? ORDER BY sequence DESC "
+                                           "LIMIT 1 OFFSET ?)");
   } catch (const Error& e) {
+    FinalizeStatements();
     sqlite3_close(db_);
     throw Error(file.string() + ": " + e.what());
   }
-  committer_ = std::thread([this] { CommitterLoop(); });
+  committer_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "ulysse-commit");  // for top -H and per-thread CPU
+    CommitterLoop();
+  });
 }
 
 SqliteStorage::~SqliteStorage() {
@@ -129,7 +161,15 @@ SqliteStorage::~SqliteStorage() {
   }
   queue_cv_.notify_all();
   committer_.join();
+  FinalizeStatements();
   sqlite3_close(db_);
+}
+
+void SqliteStorage::FinalizeStatements() {
+  for (sqlite3_stmt** s : {&put_result_, &put_session_, &trim_results_}) {
+    sqlite3_finalize(*s);
+    *s = nullptr;
+  }
 }
 
 bool SqliteStorage::PutModel(const ModelRecord& m) {
@@ -276,11 +316,9 @@ void SqliteStorage::WriteGroup(const std::vector<Pending>& group) {
   std::lock_guard lock(db_mutex_);
   Exec(db_, "BEGIN IMMEDIATE");
   try {
-    Stmt result(db_, "INSERT OR REPLACE INTO results(session_id, sequence, result) VALUES(?,?,?)");
-    Stmt session(db_, "UPDATE sessions SET last_sequence=?, record=? WHERE session_id=?");
-    Stmt trim(db_, "DELETE FROM results WHERE session_id=? AND sequence <= ("
-                   "SELECT sequence FROM results WHERE session_id=? ORDER BY sequence DESC "
-                   "LIMIT 1 OFFSET ?)");
+    Stmt result(db_, put_result_);
+    Stmt session(db_, put_session_);
+    Stmt trim(db_, trim_results_);
     for (const Pending& p : group) {
       const FrameCommit& c = p.commit;
       if (c.session_id.empty()) continue;

@@ -20,6 +20,7 @@ struct SqliteOptions {
   bool synchronous_full = true;
   int history_size = 64;        // results kept per session
   int max_group = 256;          // frame commits per transaction at most
+  int cache_mib = 64;           // SQLite page cache (the default 2 MiB re-reads pages per commit)
 };
 
 class SqliteStorage final : public Storage {
@@ -51,11 +52,16 @@ class SqliteStorage final : public Storage {
   };
   void CommitterLoop();
   void WriteGroup(const std::vector<Pending>& group);
+  void FinalizeStatements();
 
   SqliteOptions options_;
   std::filesystem::path file_;
   sqlite3* db_ = nullptr;
   std::mutex db_mutex_;  // one connection, serialized
+  // The committer's statements, prepared once.
+  sqlite3_stmt* put_result_ = nullptr;
+  sqlite3_stmt* put_session_ = nullptr;
+  sqlite3_stmt* trim_results_ = nullptr;
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

@@ -1,40 +1,63 @@
 #include "server/worker_pool.h"
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+
 namespace ulysse::server {
 
-WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued) {
-  for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { Loop(); });
+WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued), thread_count_(std::max(1, threads)) {
+  for (int i = 0; i < thread_count_; ++i) {
+    threads_.emplace_back([this] {
+      pthread_setname_np(pthread_self(), "ulysse-worker");  // for top -H and per-thread CPU
+      // Below the network and commit threads: when the cores are saturated
+      // the vision work waits, not the reading of frames and the sending of
+      // answers (admission control needs their timing to stay honest).
+      setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
+      Loop();
+    });
+  }
 }
 
 WorkerPool::~WorkerPool() { Shutdown(); }
 
-bool WorkerPool::Submit(const std::string& key, std::function<void()> task) {
-  return Submit(key, TimedTask([task = std::move(task)](Clock::duration) { task(); }));
-}
-
-bool WorkerPool::Submit(const std::string& key, TimedTask task) {
+WorkerPool::Admission WorkerPool::Submit(const std::string& key, std::function<void()> task, double max_wait_ms) {
   {
     std::lock_guard lock(mutex_);
-    if (stopping_ || queued_ >= max_queued_) return false;
+    if (stopping_) return Admission::kStopped;
+    if (queued_ >= max_queued_) return Admission::kFull;
+    auto it = key.empty() ? strands_.end() : strands_.find(key);
+    if (max_wait_ms > 0) {
+      const int own = it != strands_.end() ? static_cast<int>(it->second->tasks.size()) : 0;
+      const double ahead_ms = queued_ * mean_task_ms_ / thread_count_;
+      if (queued_ > own && ahead_ms > max_wait_ms) return Admission::kOverloaded;
+    }
     ++queued_;
     if (key.empty()) {
-      unordered_.push_back({std::move(task), Clock::now()});
+      unordered_.push_back({std::move(task), max_wait_ms > 0});
     } else {
-      auto& strand = strands_[key];
-      if (!strand) {
-        strand = std::make_shared<Strand>();
-        strand->key = key;
+      if (it == strands_.end()) {
+        it = strands_.emplace(key, std::make_shared<Strand>()).first;
+        it->second->key = key;
       }
-      strand->tasks.push_back(std::move(task));
-      if (!strand->scheduled) {
-        strand->scheduled = true;
-        strand->ready_since = Clock::now();
-        ready_.push_back(strand);
+      Strand& strand = *it->second;
+      strand.tasks.push_back({std::move(task), max_wait_ms > 0});
+      if (!strand.scheduled) {
+        strand.scheduled = true;
+        ready_.push_back(it->second);
       }
     }
   }
   cv_.notify_one();
-  return true;
+  return Admission::kQueued;
+}
+
+double WorkerPool::MeanTaskMs() const {
+  std::lock_guard lock(mutex_);
+  return mean_task_ms_;
 }
 
 int WorkerPool::Queued() const {
@@ -60,8 +83,7 @@ void WorkerPool::Loop() {
   for (;;) {
     cv_.wait(lock, [&] { return !ready_.empty() || !unordered_.empty() || (stopping_ && queued_ == 0); });
     if (ready_.empty() && unordered_.empty()) return;  // stopping and drained
-    TimedTask task;
-    Clock::time_point next_in_line;
+    Task task;
     std::shared_ptr<Strand> strand;
     // Alternate fairly: ordered strands first, then unordered tasks.
     if (!ready_.empty()) {
@@ -69,17 +91,20 @@ void WorkerPool::Loop() {
       ready_.pop_front();
       task = std::move(strand->tasks.front());
       strand->tasks.pop_front();
-      next_in_line = strand->ready_since;
     } else {
-      task = std::move(unordered_.front().task);
-      next_in_line = unordered_.front().queued_at;
+      task = std::move(unordered_.front());
       unordered_.pop_front();
     }
     --queued_;
     lock.unlock();
-    task(Clock::now() - next_in_line);
-    task = nullptr;
+    const auto t0 = std::chrono::steady_clock::now();
+    task.run();
+    task.run = nullptr;
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     lock.lock();
+    // A short memory (about the last 20 tasks): the estimate follows a change
+    // of load within a fraction of a second at hundreds of frames a second.
+    if (task.timed) mean_task_ms_ = mean_task_ms_ == 0 ? ms : 0.95 * mean_task_ms_ + 0.05 * ms;
     if (strand) {
       if (strand->tasks.empty()) {
         strand->scheduled = false;
@@ -87,7 +112,6 @@ void WorkerPool::Loop() {
         auto it = strands_.find(strand->key);
         if (it != strands_.end() && it->second == strand) strands_.erase(it);
       } else {
-        strand->ready_since = Clock::now();
         ready_.push_back(strand);
         cv_.notify_one();
       }

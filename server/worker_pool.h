@@ -3,7 +3,6 @@
 // (a session id) run one at a time in submission order; different keys run
 // in parallel. Keys take turns (one task each) so that one busy session does
 // not starve the others. Nothing here knows about gRPC.
-#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -18,48 +17,55 @@ namespace ulysse::server {
 
 class WorkerPool {
  public:
-  using Clock = std::chrono::steady_clock;
-  // A task told how long it waited for a worker once it was next in line:
-  // since it reached the front of its key's strand (or was queued, without a
-  // key). That is the pool's backlog; the time spent behind earlier tasks of
-  // the same key is the submitter's own doing and is not counted.
-  using TimedTask = std::function<void(Clock::duration waited_for_worker)>;
-
   WorkerPool(int threads, int max_queued);
   ~WorkerPool();  // Shutdown()
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // Queues `task` under `key` (empty: no ordering). False when `max_queued`
-  // tasks are already waiting or the pool is shut down: the caller answers
-  // RESOURCE_EXHAUSTED (or UNAVAILABLE) and the task is dropped.
-  bool Submit(const std::string& key, TimedTask task);
-  bool Submit(const std::string& key, std::function<void()> task);
+  enum class Admission {
+    kQueued,
+    kFull,        // max_queued tasks already waiting
+    kOverloaded,  // the work queued ahead would delay it past the limit
+    kStopped,     // shut down
+  };
+  // Queues `task` under `key` (empty: no ordering). Anything but kQueued
+  // drops the task; the caller answers RESOURCE_EXHAUSTED (or UNAVAILABLE).
+  // With `max_wait_ms` > 0 the task is also refused (kOverloaded) when the
+  // work queued ahead of it is estimated (queued tasks x the recent mean time
+  // of such limited tasks / threads) to exceed that, and some of it belongs
+  // to other keys: a key that queues work only behind itself is not over
+  // anyone's capacity. Only limited tasks (frames) feed the mean: a rare slow
+  // administrative task would otherwise make the next frames look expensive.
+  Admission Submit(const std::string& key, std::function<void()> task, double max_wait_ms = 0);
   // Tasks queued, not yet started.
   int Queued() const;
+  // The recent mean run time of a task submitted with a limit (exponential
+  // average), ms.
+  double MeanTaskMs() const;
   // Runs every queued task, then stops the threads. Idempotent.
   void Shutdown();
 
  private:
+  struct Task {
+    std::function<void()> run;
+    bool timed = false;  // submitted with a wait limit: feeds mean_task_ms_
+  };
   struct Strand {
-    std::deque<TimedTask> tasks;
+    std::deque<Task> tasks;
     std::string key;
     bool scheduled = false;  // in ready_ or running
-    Clock::time_point ready_since;  // when its front task became next in line
-  };
-  struct Unordered {
-    TimedTask task;
-    Clock::time_point queued_at;
   };
   void Loop();
 
   const int max_queued_;
+  int thread_count_ = 1;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::unordered_map<std::string, std::shared_ptr<Strand>> strands_;
   std::deque<std::shared_ptr<Strand>> ready_;
-  std::deque<Unordered> unordered_;
+  std::deque<Task> unordered_;
   int queued_ = 0;
+  double mean_task_ms_ = 0;  // 0 until a task ran
   bool stopping_ = false;
   std::vector<std::thread> threads_;
 };

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <latch>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,6 +36,7 @@ struct ReplayOptions {
   bool keep = false;        // keep the sessions afterwards
   bool json = false;
   int max_in_flight = 4;
+  double ramp_up_s = 0;  // robots start spread over max(one period, this)
   bool raw = false;         // send raw GRAY8 pixels instead of the PNG/JPEG files
 };
 
@@ -69,10 +71,19 @@ struct ServerTimes {
   }
 };
 
+// One answer as the robot saw it, for the per-second timeline.
+struct Answer {
+  double at_s = 0;  // since the start of the run
+  double latency_ms = 0;
+  bool error = false;
+  double server_ms = 0;  // receive to reply on the server (0 for a refusal)
+};
+
 struct RobotReport {
   int64_t sent = 0, answered = 0, ok = 0, degraded = 0, lost = 0;
   std::map<std::string, int64_t> errors;
   std::vector<double> latencies_ms;
+  std::vector<Answer> answers;
   double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
   int64_t scored = 0;
   int64_t reconnects = 0;
@@ -98,6 +109,9 @@ int RunReplay(const ReplayOptions& o) {
   if (o.robots < 1) throw Error("--robots: must be >= 1");
   if (!(o.rate_hz > 0)) throw Error("--rate: must be > 0");
   if (!(o.duration_s > 0)) throw Error("--duration: must be > 0");
+  if (!(o.ramp_up_s >= 0) || o.ramp_up_s >= o.duration_s) {
+    throw Error("--ramp-up: must be >= 0 and shorter than --duration");
+  }
   const Sequence seq = LoadSequence(o.sequence);
   if (seq.frames.empty()) throw Error(o.sequence + ": the sequence has no frames");
   const std::vector<v1::Image> frames =
@@ -122,8 +136,11 @@ int RunReplay(const ReplayOptions& o) {
   std::vector<RobotReport> reports(o.robots);
   std::atomic<int64_t> total_sent{0}, total_answered{0}, total_errors{0};
   std::atomic<bool> stop{false};
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto end = t0 + std::chrono::milliseconds(static_cast<int64_t>(o.duration_s * 1000));
+  // The clock starts once every robot has its channel and stream: connecting
+  // 64 channels takes a while, and robots that start late would make up for
+  // it with a burst of frames no real fleet sends.
+  std::chrono::steady_clock::time_point t0, end;
+  std::latch connected(o.robots), start(1);
   std::vector<std::thread> threads;
   for (int i = 0; i < o.robots; ++i) {
     threads.emplace_back([&, i] {
@@ -132,7 +149,10 @@ int RunReplay(const ReplayOptions& o) {
       Client client(client_options);  // each robot its own channel
       RobotStreamOptions stream_options;
       stream_options.max_in_flight = o.max_in_flight;
+      client.WaitForConnected(std::chrono::seconds(10));  // a failure shows as the stream's error
       auto stream = client.OpenRobotStream(stream_options);
+      connected.count_down();
+      start.wait();
       std::mutex mutex;
       std::map<int64_t, std::chrono::steady_clock::time_point> sent_at;
       std::thread receiver([&] {
@@ -148,7 +168,10 @@ int RunReplay(const ReplayOptions& o) {
           std::lock_guard lock(mutex);
           auto it = sent_at.find(r.sequence());
           if (it != sent_at.end()) {
-            rep.latencies_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+            const double latency_ms = std::chrono::duration<double, std::milli>(now - it->second).count();
+            rep.latencies_ms.push_back(latency_ms);
+            rep.answers.push_back({std::chrono::duration<double>(now - t0).count(), latency_ms, r.has_error(),
+                                   r.has_error() ? 0.0 : (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3});
             sent_at.erase(it);
           }
           ++rep.answered;
@@ -174,8 +197,11 @@ int RunReplay(const ReplayOptions& o) {
         }
       });
       const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
-      // Robots start spread over one period so that they do not send in bursts.
-      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * (double(i) / o.robots));
+      // Robots start spread over one period so that they do not send in
+      // bursts, or over --ramp-up: a fleet does not switch on in 100 ms, and
+      // a session's first frames cost more (M4 converges from the initial pose).
+      const auto spread = std::max(period, std::chrono::duration<double>(o.ramp_up_s));
+      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(spread * (double(i) / o.robots));
       for (int64_t k = 0; std::chrono::steady_clock::now() < end; ++k) {
         std::this_thread::sleep_until(next);
         if (std::chrono::steady_clock::now() >= end) break;
@@ -202,6 +228,10 @@ int RunReplay(const ReplayOptions& o) {
       stream->Close();
     });
   }
+  connected.wait();
+  t0 = std::chrono::steady_clock::now();
+  end = t0 + std::chrono::milliseconds(static_cast<int64_t>(o.duration_s * 1000));
+  start.count_down();
   // Progress line.
   std::thread progress([&] {
     while (!stop) {
@@ -243,6 +273,29 @@ int RunReplay(const ReplayOptions& o) {
                       {"mean_rotation_error_deg", r.scored ? r.sum_r_err / r.scored : 0.0},
                       {"reconnects", r.reconnects}});
   }
+  // Second by second: a load that the server keeps up with is flat; one it
+  // sheds shows its errors, not a latency that grows.
+  std::map<int, std::vector<const Answer*>> by_second;
+  for (const RobotReport& r : reports) {
+    for (const Answer& a : r.answers) by_second[static_cast<int>(a.at_s)].push_back(&a);
+  }
+  nlohmann::json timeline = nlohmann::json::array();
+  for (const auto& [second, answers] : by_second) {
+    std::vector<double> latencies, server_ms;
+    int64_t second_errors = 0;
+    for (const Answer* a : answers) {
+      latencies.push_back(a->latency_ms);
+      second_errors += a->error;
+      if (!a->error) server_ms.push_back(a->server_ms);
+    }
+    timeline.push_back({{"second", second},
+                        {"answered", static_cast<int64_t>(answers.size())},
+                        {"errors", second_errors},
+                        {"p50", Percentile(latencies, 0.5)},
+                        {"p99", Percentile(latencies, 0.99)},
+                        {"max", *std::max_element(latencies.begin(), latencies.end())},
+                        {"server_p99", Percentile(server_ms, 0.99)}});
+  }
   const double n = std::max<int64_t>(1, server.frames);
   const nlohmann::json server_json = {{"frames", server.frames},
                                       {"mean_queue", server.queue / n},
@@ -256,6 +309,7 @@ int RunReplay(const ReplayOptions& o) {
                                       {"p99_total", Percentile(server.totals, 0.99)}};
   nlohmann::json j = {{"robots", o.robots},
                       {"rate_hz", o.rate_hz},
+                      {"ramp_up_s", o.ramp_up_s},
                       {"duration_s", elapsed},
                       {"frames_sent", sent},
                       {"frames_answered", answered},
@@ -268,6 +322,7 @@ int RunReplay(const ReplayOptions& o) {
                       {"errors", errors},
                       {"image", o.raw ? "raw GRAY8" : "encoded file bytes"},
                       {"server_ms", server_json},
+                      {"timeline", timeline},
                       {"per_robot", robots}};
   if (!o.keep) {
     for (int i = 0; i < o.robots; ++i) admin.DeleteSession(prefix + "-" + std::to_string(i));
@@ -305,6 +360,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--duration", o->duration_s, "seconds")->capture_default_str();
   sub->add_option("--prefix", o->prefix, "session id prefix (default replay-<pid>)");
   sub->add_option("--max-in-flight", o->max_in_flight, "unanswered frames per robot")->capture_default_str();
+  sub->add_option("--ramp-up", o->ramp_up_s, "seconds over which the robots start (default: one period)")
+      ->capture_default_str();
   sub->add_flag("--keep", o->keep, "keep the sessions afterwards");
   sub->add_flag("--raw", o->raw, "send raw GRAY8 pixels (no decoding on the server) instead of the image files");
   sub->add_flag("--json", o->json, "JSON report");

@@ -174,6 +174,10 @@ grpc::Status Client::Health(const std::string& service, bool* serving) {
   return s;
 }
 
+bool Client::WaitForConnected(std::chrono::milliseconds timeout) {
+  return channel_->WaitForConnected(std::chrono::system_clock::now() + timeout);
+}
+
 std::unique_ptr<RobotStream> Client::OpenRobotStream(const RobotStreamOptions& options) {
   auto prepare = [this](grpc::ClientContext* c) { Prepare(c, /*with_deadline=*/false); };
   return std::unique_ptr<RobotStream>(new RobotStream(channel_, stub_, prepare, options));

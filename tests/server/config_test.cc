@@ -28,12 +28,14 @@ TEST(ServerConfig, Defaults) {
   EXPECT_EQ(c.worker_threads, 0);
   EXPECT_GE(c.EffectiveWorkers(), 1);
   EXPECT_TRUE(c.tokens_file.empty());
+  EXPECT_EQ(c.max_queue_wait_ms, 50);
 }
 
 TEST(ServerConfig, FlagsOverrideTheFile) {
   TempDir dir;
   const auto file = dir.path() / "server.yaml";
-  std::ofstream(file) << "listen_address: 127.0.0.1:6000\nworker_threads: 3\nmax_sessions: 7\nsync_full: false\n";
+  std::ofstream(file) << "listen_address: 127.0.0.1:6000\nworker_threads: 3\nmax_sessions: 7\nsync_full: false\n"
+                          "max_queue_wait_ms: 80\n";
   ServerConfig c;
   int code = -1;
   ASSERT_TRUE(Parse({"--config", file.string(), "--worker-threads", "5"}, &c, &code));
@@ -41,6 +43,7 @@ TEST(ServerConfig, FlagsOverrideTheFile) {
   EXPECT_EQ(c.worker_threads, 5);
   EXPECT_EQ(c.max_sessions, 7);
   EXPECT_FALSE(c.sync_full);
+  EXPECT_EQ(c.max_queue_wait_ms, 80);
 }
 
 TEST(ServerConfig, ErrorsNameTheKeyOrFlag) {
@@ -62,6 +65,12 @@ TEST(ServerConfig, ErrorsNameTheKeyOrFlag) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--tls-cert and --tls-key"), std::string::npos);
+  }
+  try {
+    Parse({"--max-queue-wait-ms", "0"}, &c, &code);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--max-queue-wait-ms: must be > 0"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(Parse({"--no-such-flag"}, &c, &code));
   EXPECT_NE(code, 0);

@@ -1,7 +1,8 @@
-// Past saturation the server sheds load: a frame that waited longer than
-// --max-queue-wait-ms for a worker is answered RESOURCE_EXHAUSTED unprocessed,
-// and the session is exactly as if that frame had never been sent. One worker
-// and many robots sending their whole run at once make sure the limit is hit.
+// Past saturation the server sheds load: a frame that would wait longer than
+// --max-queue-wait-ms behind other robots' frames is answered at once
+// RESOURCE_EXHAUSTED unprocessed, and the session is exactly as if that frame
+// had never been sent. One worker and many robots sending their whole run at
+// once make sure the limit is hit; a lone robot sending ahead is not shed.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -66,7 +67,7 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
       if (r.has_error()) {
         ASSERT_EQ(r.error().code(), static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED)) << r.error().message();
         EXPECT_NE(r.error().message().find("over capacity"), std::string::npos) << r.error().message();
-        EXPECT_NE(r.error().message().find("waited"), std::string::npos) << r.error().message();
+        EXPECT_NE(r.error().message().find("would wait"), std::string::npos) << r.error().message();
         ++shed;
       } else {
         last_processed = std::max<int64_t>(last_processed, r.sequence());
@@ -83,19 +84,24 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
   EXPECT_GT(shed, 0) << "one worker and " << kRobots << " robots bursting: some frames must be shed";
   EXPECT_GT(processed, 0);
 
-  // Once the burst is over a frame is processed again: shedding is not a
-  // state. (A few tries: a loaded test machine may delay even an idle
-  // worker's wake-up past the 5 ms limit.)
-  grpc::Status again;
-  v1::Localization r;
-  for (int attempt = 0; attempt < 10; ++attempt) {
-    again = admin.LocalizeFrame(FrameOf(seq, "robot-0", n - 1, n + attempt), &r);
-    if (again.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
-    ++shed;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Once the burst is over, one robot alone sends its whole run at once: its
+  // frames queue behind each other far beyond 5 ms, but no other robot
+  // waits, so none is shed. Shedding is not a state.
+  {
+    auto stream = admin.OpenRobotStream();
+    std::thread sender([&] {
+      for (int i = 0; i < n; ++i) {
+        if (!stream->Send(FrameOf(seq, "robot-0", i, n + i))) return;
+      }
+    });
+    for (int i = 0; i < n; ++i) {
+      v1::Localization r;
+      ASSERT_TRUE(stream->Next(&r, std::chrono::seconds(60)));
+      EXPECT_FALSE(r.has_error()) << "frame " << r.sequence() << ": " << r.error().message();
+      EXPECT_EQ(r.sequence(), n + i);
+    }
+    sender.join();
   }
-  ASSERT_TRUE(again.ok()) << again.error_message();
-  EXPECT_GE(r.sequence(), n);
 
   // Operators see it: the shed counter holds exactly the refused frames.
   const std::string metrics = HttpGet(metrics_port, "/metrics");

@@ -138,6 +138,9 @@ class Client {
   grpc::Status LocalizeFrame(const v1::Frame& frame, v1::Localization* result);
   // grpc.health.v1 Check; *serving true for SERVING. `service` "" is the server.
   grpc::Status Health(const std::string& service, bool* serving);
+  // Connects the channel now (it connects lazily on the first call
+  // otherwise); false when not connected within `timeout`.
+  bool WaitForConnected(std::chrono::milliseconds timeout);
 
   std::unique_ptr<RobotStream> OpenRobotStream(const RobotStreamOptions& options = {});
 
