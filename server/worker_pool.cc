@@ -1,8 +1,6 @@
 #include "server/worker_pool.h"
 
 #include <pthread.h>
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,10 +11,6 @@ WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued), t
   for (int i = 0; i < thread_count_; ++i) {
     threads_.emplace_back([this] {
       pthread_setname_np(pthread_self(), "ulysse-worker");  // for top -H and per-thread CPU
-      // Below the network and commit threads: when the cores are saturated
-      // the vision work waits, not the reading of frames and the sending of
-      // answers (admission control needs their timing to stay honest).
-      setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
       Loop();
     });
   }
