@@ -226,7 +226,9 @@ GrpcService::GrpcService(SessionService* service, WorkerPool* pool, const Authen
       max_pending_per_stream_(std::max(1, max_pending_per_stream)), max_queue_wait_ms_(max_queue_wait_ms) {}
 
 Status GrpcService::SubmitFrame(const std::string& session_id, int64_t sequence, std::function<void()> task) {
-  switch (pool_->Submit(session_id, std::move(task), max_queue_wait_ms_)) {
+  // A resent frame is answered from the stored history at no cost: never shed.
+  const double limit = service_->IsResend(session_id, sequence) ? 0 : max_queue_wait_ms_;
+  switch (pool_->Submit(session_id, std::move(task), limit)) {
     case WorkerPool::Admission::kQueued:
       return Status::OK;
     case WorkerPool::Admission::kOverloaded: {

@@ -379,6 +379,7 @@ Status SessionService::GetRuntime(const std::string& session_id, const std::stri
   auto rt = std::make_shared<Runtime>();
   const std::string corrupt = "stored session '" + session_id + "' is corrupt: ";
   if (!rt->record.ParseFromString(row->record_blob)) return {StatusCode::DATA_LOSS, corrupt + "unreadable"};
+  rt->last_sequence = rt->record.session().last_sequence();
   const v1::Session& s = rt->record.session();
   if (Status st = LoadModel(s.model_id(), "model_id", &rt->model); !st.ok()) return st;
   if (!ToCamera(s.camera(), "camera", &rt->camera, &error) || !ToMotion(s.motion(), "motion", &rt->motion, &error) ||
@@ -504,6 +505,7 @@ Status SessionService::ResetPose(const v1::ResetPoseRequest& request, v1::Sessio
     return {StatusCode::INTERNAL, std::string("storage: ") + e.what()};
   }
   rt->record = std::move(record);
+  rt->last_sequence = rt->record.session().last_sequence();
   FillSession(*rt, true, out);
   return Status::OK;
 }
@@ -526,6 +528,12 @@ Status SessionService::GetOverlay(const v1::GetOverlayRequest& request, v1::Over
 }
 
 // ---------------------------------------------------------------- frames
+
+bool SessionService::IsResend(const std::string& session_id, int64_t sequence) const {
+  std::lock_guard lock(mutex_);
+  auto it = sessions_.find(session_id);
+  return it != sessions_.end() && sequence <= it->second->last_sequence.load();
+}
 
 void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& timing, FrameDone done) {
   v1::Localization empty;
@@ -634,6 +642,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   // The in-memory state moves on now (the next frame of the session may be
   // processed while this one commits); the reply waits for durability.
   rt->record = std::move(record);
+  rt->last_sequence = rt->record.session().last_sequence();
   rt->recent.emplace(frame.sequence(), result);
   while (static_cast<int>(rt->recent.size()) > options_.history_size) rt->recent.erase(rt->recent.begin());
   rt->last_image = gray;

@@ -4,6 +4,7 @@
 // worker threads (never from gRPC callbacks) and submits the frames of one
 // session in order. Validation failures return INVALID_ARGUMENT/NOT_FOUND
 // naming the field and change nothing.
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -62,12 +63,18 @@ class SessionService {
   grpc::Status ProcessFrameSync(const v1::Frame& frame, v1::Localization* result);
 
   int ActiveSessions() const;
+  // True when `sequence` was already processed for a session in memory: a
+  // resent frame, answered from the history at no cost (never shed).
+  bool IsResend(const std::string& session_id, int64_t sequence) const;
 
  private:
   struct Runtime {
     std::mutex mutex;
     bool deleted = false;
     internal::SessionRecord record;  // session meta + state of the last acknowledged frame
+    // record's last_sequence, readable without `mutex` (admission control
+    // runs in gRPC callbacks, which must not wait for a frame's tracking).
+    std::atomic<int64_t> last_sequence{-1};
     std::shared_ptr<const SiteModel> model;
     Camera camera;
     TrackerConfig config;

@@ -2,7 +2,8 @@
 // --max-queue-wait-ms behind other robots' frames is answered at once
 // RESOURCE_EXHAUSTED unprocessed, and the session is exactly as if that frame
 // had never been sent. One worker and many robots sending their whole run at
-// once make sure the limit is hit; a lone robot sending ahead is not shed.
+// once make sure the limit is hit; a resent frame and a lone robot sending
+// ahead are not shed.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -34,27 +35,32 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
     v1::Session s;
     ASSERT_TRUE(admin.CreateSession(SessionFor(seq, "robot-" + std::to_string(k), model.model_id()), &s).ok());
   }
-  std::vector<std::vector<v1::Localization>> results(kRobots);
-  std::vector<std::thread> robots;
-  for (int k = 0; k < kRobots; ++k) {
-    robots.emplace_back([&, k] {
-      Client client(server.Options());
-      auto stream = client.OpenRobotStream();
-      const std::string id = "robot-" + std::to_string(k);
-      std::thread sender([&] {
+  // Every robot sends the whole run at once, sequence numbers from `first`.
+  const auto burst = [&](int first) {
+    std::vector<std::vector<v1::Localization>> results(kRobots);
+    std::vector<std::thread> robots;
+    for (int k = 0; k < kRobots; ++k) {
+      robots.emplace_back([&, k] {
+        Client client(server.Options());
+        auto stream = client.OpenRobotStream();
+        const std::string id = "robot-" + std::to_string(k);
+        std::thread sender([&] {
+          for (int i = 0; i < n; ++i) {
+            if (!stream->Send(FrameOf(seq, id, i, first + i))) return;
+          }
+        });
         for (int i = 0; i < n; ++i) {
-          if (!stream->Send(FrameOf(seq, id, i, i))) return;
+          v1::Localization r;
+          if (!stream->Next(&r, std::chrono::seconds(60))) break;
+          results[k].push_back(r);
         }
+        sender.join();
       });
-      for (int i = 0; i < n; ++i) {
-        v1::Localization r;
-        if (!stream->Next(&r, std::chrono::seconds(60))) break;
-        results[k].push_back(r);
-      }
-      sender.join();
-    });
-  }
-  for (auto& t : robots) t.join();
+    }
+    for (auto& t : robots) t.join();
+    return results;
+  };
+  const std::vector<std::vector<v1::Localization>> results = burst(0);
 
   int shed = 0, processed = 0;
   for (int k = 0; k < kRobots; ++k) {
@@ -84,29 +90,56 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
   EXPECT_GT(shed, 0) << "one worker and " << kRobots << " robots bursting: some frames must be shed";
   EXPECT_GT(processed, 0);
 
-  // Once the burst is over, one robot alone sends its whole run at once: its
+  // Operators see it: the shed counter holds exactly the refused frames.
+  const std::string metrics = HttpGet(metrics_port, "/metrics");
+  ASSERT_TRUE(std::regex_search(metrics, m, std::regex("\nulysse_frames_shed_total ([0-9.e+]+)"))) << metrics;
+  EXPECT_EQ(std::stod(m[1]), shed);
+
+  // A resent frame is answered from the history even while the server sheds
+  // a second burst: it costs nothing and a robot must get its stored result.
+  {
+    int64_t resent_sequence = -1;
+    std::string resent_session;
+    for (const auto& robot : results) {
+      for (const v1::Localization& r : robot) {
+        if (!r.has_error()) {
+          resent_sequence = r.sequence();
+          resent_session = r.session_id();
+        }
+      }
+    }
+    ASSERT_GE(resent_sequence, 0);
+    std::thread second([&] { burst(n); });
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      v1::Localization r;
+      const grpc::Status st = admin.LocalizeFrame(FrameOf(seq, resent_session, 0, resent_sequence), &r);
+      ASSERT_TRUE(st.ok()) << "resend " << attempt << ": " << st.error_message();
+      EXPECT_TRUE(r.replayed());
+      EXPECT_EQ(r.sequence(), resent_sequence);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    second.join();
+  }
+
+  // Once the bursts are over, one robot alone sends its whole run at once: its
   // frames queue behind each other far beyond 5 ms, but no other robot
   // waits, so none is shed. Shedding is not a state.
   {
     auto stream = admin.OpenRobotStream();
     std::thread sender([&] {
       for (int i = 0; i < n; ++i) {
-        if (!stream->Send(FrameOf(seq, "robot-0", i, n + i))) return;
+        if (!stream->Send(FrameOf(seq, "robot-0", i, 2 * n + i))) return;
       }
     });
     for (int i = 0; i < n; ++i) {
       v1::Localization r;
       ASSERT_TRUE(stream->Next(&r, std::chrono::seconds(60)));
       EXPECT_FALSE(r.has_error()) << "frame " << r.sequence() << ": " << r.error().message();
-      EXPECT_EQ(r.sequence(), n + i);
+      EXPECT_EQ(r.sequence(), 2 * n + i);
     }
     sender.join();
   }
 
-  // Operators see it: the shed counter holds exactly the refused frames.
-  const std::string metrics = HttpGet(metrics_port, "/metrics");
-  ASSERT_TRUE(std::regex_search(metrics, m, std::regex("\nulysse_frames_shed_total ([0-9.e+]+)"))) << metrics;
-  EXPECT_EQ(std::stod(m[1]), shed);
   EXPECT_EQ(server.Stop(), 0) << server.Log();
 }
 
