@@ -192,6 +192,29 @@ inline v1::Frame FrameOf(const Sequence& seq, const std::string& session, size_t
   return cli::FrameFromSequence(seq, index, sequence, session, image);
 }
 
+// Streams `frames` through one RobotStream of `client`, sending from a
+// second thread while reading the answers as a robot does. Returns the
+// answers in order: fewer than the frames when one does not come within
+// `timeout` or the stream fails.
+inline std::vector<v1::Localization> StreamFrames(Client& client, std::vector<v1::Frame> frames,
+                                                  std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  const size_t n = frames.size();
+  auto stream = client.OpenRobotStream();
+  std::thread sender([&] {
+    for (v1::Frame& f : frames) {
+      if (!stream->Send(std::move(f))) return;
+    }
+  });
+  std::vector<v1::Localization> answers;
+  for (size_t i = 0; i < n; ++i) {
+    v1::Localization r;
+    if (!stream->Next(&r, timeout)) break;
+    answers.push_back(std::move(r));
+  }
+  sender.join();
+  return answers;
+}
+
 inline const StampedPose* TruthAt(const Sequence& seq, double t) {
   for (const StampedPose& g : seq.groundtruth) {
     if (std::abs(g.timestamp - t) < 1e-3) return &g;

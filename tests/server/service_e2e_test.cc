@@ -54,18 +54,11 @@ TEST_F(ServiceTest, StreamedRunIsAccurate) {
   v1::Session session;
   ASSERT_TRUE(client_->CreateSession(SessionFor(*seq_, "robot-1", model_id_), &session).ok());
   EXPECT_EQ(session.last_sequence(), -1);
-  auto stream = client_->OpenRobotStream();
   const int n = static_cast<int>(seq_->frames.size());
-  std::thread sender([&] {
-    for (int i = 0; i < n; ++i) ASSERT_TRUE(stream->Send(FrameOf(*seq_, "robot-1", i, i)));
-  });
-  std::vector<v1::Localization> results;
-  for (int i = 0; i < n; ++i) {
-    v1::Localization r;
-    ASSERT_TRUE(stream->Next(&r, std::chrono::seconds(30))) << "frame " << i << " unanswered";
-    results.push_back(r);
-  }
-  sender.join();
+  std::vector<v1::Frame> frames;
+  for (int i = 0; i < n; ++i) frames.push_back(FrameOf(*seq_, "robot-1", i, i));
+  const std::vector<v1::Localization> results = StreamFrames(*client_, std::move(frames), std::chrono::seconds(30));
+  ASSERT_EQ(static_cast<int>(results.size()), n) << "frame " << results.size() << " unanswered";
   int ok = 0;
   double sum_t = 0;
   for (int i = 0; i < n; ++i) {
@@ -159,22 +152,14 @@ TEST_F(ServiceTest, EightRobotsInParallelDoNotMix) {
   for (int k = 0; k < kRobots; ++k) {
     threads.emplace_back([&, k] {
       Client client(server_->Options());
-      auto stream = client.OpenRobotStream();
       const std::string id = "robot-" + std::to_string(k);
-      std::thread sender([&] {
-        for (int i = 0; i < n; ++i) {
-          const int index = k % 2 == 0 ? i : n - 1 - i;
-          v1::Frame f = FrameOf(*seq_, id, index, i);
-          f.clear_odometry();  // backwards odometry is not in the run: constant velocity
-          if (!stream->Send(std::move(f))) return;
-        }
-      });
+      std::vector<v1::Frame> frames;
       for (int i = 0; i < n; ++i) {
-        v1::Localization r;
-        if (!stream->Next(&r, std::chrono::seconds(60))) break;
-        results[k].push_back(r);
+        const int index = k % 2 == 0 ? i : n - 1 - i;
+        frames.push_back(FrameOf(*seq_, id, index, i));
+        frames.back().clear_odometry();  // backwards odometry is not in the run: constant velocity
       }
-      sender.join();
+      results[k] = StreamFrames(client, std::move(frames));
     });
   }
   for (auto& t : threads) t.join();

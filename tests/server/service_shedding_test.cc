@@ -42,19 +42,10 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
     for (int k = 0; k < kRobots; ++k) {
       robots.emplace_back([&, k] {
         Client client(server.Options());
-        auto stream = client.OpenRobotStream();
         const std::string id = "robot-" + std::to_string(k);
-        std::thread sender([&] {
-          for (int i = 0; i < n; ++i) {
-            if (!stream->Send(FrameOf(seq, id, i, first + i))) return;
-          }
-        });
-        for (int i = 0; i < n; ++i) {
-          v1::Localization r;
-          if (!stream->Next(&r, std::chrono::seconds(60))) break;
-          results[k].push_back(r);
-        }
-        sender.join();
+        std::vector<v1::Frame> frames;
+        for (int i = 0; i < n; ++i) frames.push_back(FrameOf(seq, id, i, first + i));
+        results[k] = StreamFrames(client, std::move(frames));
       });
     }
     for (auto& t : robots) t.join();
@@ -125,19 +116,15 @@ TEST(ServiceShedding, OverloadIsShedWithResourceExhaustedAndChangesNothing) {
   // frames queue behind each other far beyond 5 ms, but no other robot
   // waits, so none is shed. Shedding is not a state.
   {
-    auto stream = admin.OpenRobotStream();
-    std::thread sender([&] {
-      for (int i = 0; i < n; ++i) {
-        if (!stream->Send(FrameOf(seq, "robot-0", i, 2 * n + i))) return;
-      }
-    });
+    std::vector<v1::Frame> frames;
+    for (int i = 0; i < n; ++i) frames.push_back(FrameOf(seq, "robot-0", i, 2 * n + i));
+    const std::vector<v1::Localization> answers = StreamFrames(admin, std::move(frames));
+    ASSERT_EQ(static_cast<int>(answers.size()), n);
     for (int i = 0; i < n; ++i) {
-      v1::Localization r;
-      ASSERT_TRUE(stream->Next(&r, std::chrono::seconds(60)));
+      const v1::Localization& r = answers[i];
       EXPECT_FALSE(r.has_error()) << "frame " << r.sequence() << ": " << r.error().message();
       EXPECT_EQ(r.sequence(), 2 * n + i);
     }
-    sender.join();
   }
 
   EXPECT_EQ(server.Stop(), 0) << server.Log();
