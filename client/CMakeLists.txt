@@ -29,7 +29,7 @@ if(ULYSSE_BUILD_SERVER)
 
   # A sequence directory as session and frame messages (stream, replay, tests).
   add_library(ulysse_sequence_messages STATIC cli/sequence_messages.cc)
-  target_link_libraries(ulysse_sequence_messages PUBLIC ulysse_core ulysse_proto opencv_imgcodecs)
+  target_link_libraries(ulysse_sequence_messages PUBLIC ulysse_core ulysse_proto ulysse_client opencv_imgcodecs)
   target_link_libraries(ulysse PRIVATE ulysse_sequence_messages)
 
   add_executable(ulysse_client_example examples/localize_once.cc)

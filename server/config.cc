@@ -94,7 +94,7 @@ bool ParseServerConfig(int argc, const char* const* argv, ServerConfig* config, 
   BindNum(app, "worker-threads", &c.worker_threads, "vision workers (0: number of cores)");
   BindNum(app, "max-queued-tasks", &c.max_queued_tasks, "queued frames before RESOURCE_EXHAUSTED");
   BindNum(app, "max-pending-per-stream", &c.max_pending_per_stream, "frames in flight per stream");
-  BindNum(app, "max-queue-wait-ms", &c.max_queue_wait_ms, "a frame waiting longer for a worker is shed");
+  BindNum(app, "max-queue-wait-ms", &c.max_queue_wait_ms, "a frame that would wait longer behind other robots' work is shed");
   BindNum(app, "max-message-bytes", &c.max_message_bytes, "largest gRPC message");
   BindNum(app, "max-image-width", &c.max_image_width, "largest frame width");
   BindNum(app, "max-image-height", &c.max_image_height, "largest frame height");

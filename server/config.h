@@ -12,7 +12,7 @@ struct ServerConfig {
   std::string data_dir = "./ulysse-data";
   int worker_threads = 0;            // 0: the number of cores
   int max_queued_tasks = 256;        // frames waiting for a worker; more: RESOURCE_EXHAUSTED
-  double max_queue_wait_ms = 50;     // a frame that waited longer for a worker is shed (RESOURCE_EXHAUSTED)
+  double max_queue_wait_ms = 50;     // a frame that would wait longer behind other robots' work is shed (RESOURCE_EXHAUSTED)
   int max_pending_per_stream = 16;   // frames of one stream in flight at most
   int64_t max_message_bytes = 16 << 20;
   int max_image_width = 8192;

@@ -243,9 +243,9 @@ Status GrpcService::SubmitFrame(const std::string& session_id, int64_t sequence,
     case WorkerPool::Admission::kFull:
       return draining_ ? kDraining : kBusy;
     case WorkerPool::Admission::kStopped:
-      break;
+      return kDraining;
   }
-  return kDraining;
+  return kDraining;  // not reached: every Admission is handled above
 }
 
 Status GrpcService::Check(grpc::CallbackServerContext* ctx, Action action, const std::string& session_id,

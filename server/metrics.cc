@@ -32,7 +32,7 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                    .Add({});
   shed_ = &prometheus::BuildCounter()
                .Name("ulysse_frames_shed_total")
-               .Help("Frames refused unprocessed (RESOURCE_EXHAUSTED): they waited too long for a worker")
+               .Help("Frames refused unprocessed (RESOURCE_EXHAUSTED): they would have waited too long behind other robots' work")
                .Register(*registry_)
                .Add({});
   stage_seconds_ = &prometheus::BuildHistogram()

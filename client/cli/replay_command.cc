@@ -82,7 +82,6 @@ struct Answer {
 struct RobotReport {
   int64_t sent = 0, answered = 0, ok = 0, degraded = 0, lost = 0;
   std::map<std::string, int64_t> errors;
-  std::vector<double> latencies_ms;
   std::vector<Answer> answers;
   double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
   int64_t scored = 0;
@@ -169,7 +168,6 @@ int RunReplay(const ReplayOptions& o) {
           auto it = sent_at.find(r.sequence());
           if (it != sent_at.end()) {
             const double latency_ms = std::chrono::duration<double, std::milli>(now - it->second).count();
-            rep.latencies_ms.push_back(latency_ms);
             rep.answers.push_back({std::chrono::duration<double>(now - t0).count(), latency_ms, r.has_error(),
                                    r.has_error() ? 0.0 : (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3});
             sent_at.erase(it);
@@ -256,7 +254,7 @@ int RunReplay(const ReplayOptions& o) {
   nlohmann::json robots = nlohmann::json::array();
   for (int i = 0; i < o.robots; ++i) {
     const RobotReport& r = reports[i];
-    all.insert(all.end(), r.latencies_ms.begin(), r.latencies_ms.end());
+    for (const Answer& a : r.answers) all.push_back(a.latency_ms);
     server.Merge(r.server);
     for (auto& [k, v] : r.errors) errors[k] += v;
     sent += r.sent;

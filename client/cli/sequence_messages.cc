@@ -1,10 +1,9 @@
 #include "client/cli/sequence_messages.h"
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
+#include <ulysse/client.h>
 
 #include "core/base/error.h"
 
@@ -26,12 +25,6 @@ v1::Correspondences FromCorrespondenceList(const std::vector<Correspondence>& li
     ToVec2(c.s2, item->mutable_s2());
   }
   return out;
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot read the frame");
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 std::optional<Rigid3> At(const std::vector<StampedPose>& poses, double t) {
@@ -116,7 +109,7 @@ std::vector<v1::Image> LoadFrameImages(const Sequence& seq, FrameImageMode mode)
   for (const FrameRef& f : seq.frames) {
     v1::Image image;
     if (mode == FrameImageMode::kEncoded) {
-      image.set_encoded(ReadBytes(f.path.string()));
+      image.set_encoded(ReadFileBytes(f.path.string()));
     } else {
       const cv::Mat gray = cv::imread(f.path.string(), cv::IMREAD_GRAYSCALE);
       if (gray.empty()) throw Error(f.path.string() + ": not a readable image");
