@@ -11,7 +11,13 @@
 //                   or "m3" (the paper's M3 at every step); counters give the
 //                   median and 95th percentile of the step's own stage times.
 //
-// Usage: bench_tracker [--frames=N] [google benchmark flags]
+// BM_StepTwoThreads runs two localizers at once, one per thread, and
+// reports frames/s over both (items_per_second, wall clock): what the tracker
+// alone reaches on two cores, the reference of the service benchmark.
+//
+// Usage: bench_tracker [--frames=N] [--sequence=DIR] [google benchmark flags]
+//   --sequence=DIR  replay this recorded or simulated run instead (it needs an
+//                   initial pose); bench/replay passes the frames it streams
 #include <unistd.h>
 
 #include <algorithm>
@@ -42,6 +48,7 @@ namespace ulysse {
 namespace {
 
 int g_frames = 20;  // frames of the simulated run (--frames=N)
+std::string g_sequence;  // --sequence=DIR: replay this run instead of simulating one
 
 // One frame of the replay: the image, its odometry, the state before the step
 // and what the step found.
@@ -70,16 +77,22 @@ Fixture* g_fixture = nullptr;
 
 void BuildFixture() {
   auto f = std::make_unique<Fixture>();
-  f->dir = std::filesystem::temp_directory_path() / ("ulysse_bench_tracker_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(f->dir);
-  const sim::Site site = sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / "airlock");
-  sim::RunOptions run;
-  run.frames = g_frames;
-  run.odometry_scale = 0.75;
-  run.seed = 3;
-  const sim::RunSummary summary = sim::GenerateRun(site, run, f->dir);
-  f->seq = LoadSequence(f->dir);
-  if (!f->seq.initial_world_from_cam) throw Error(f->dir.string() + ": the run has no initial pose");
+  std::string source;
+  if (g_sequence.empty()) {
+    f->dir = std::filesystem::temp_directory_path() / ("ulysse_bench_tracker_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(f->dir);
+    const sim::Site site = sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / "airlock");
+    sim::RunOptions run;
+    run.frames = g_frames;
+    run.odometry_scale = 0.75;
+    run.seed = 3;
+    source = "simulated airlock (" + sim::GenerateRun(site, run, f->dir).Brief() + ")";
+    f->seq = LoadSequence(f->dir);
+  } else {
+    f->seq = LoadSequence(g_sequence);
+    source = g_sequence;
+  }
+  if (!f->seq.initial_world_from_cam) throw Error(f->seq.directory.string() + ": the run has no initial pose");
   f->model = std::make_shared<const SiteModel>(f->seq.model);
   f->motion.model = f->seq.motion;
   f->motion.up = f->seq.up;
@@ -99,9 +112,8 @@ void BuildFixture() {
     f->lost += fr.result.status == TrackStatus::kLost;
     f->frames.push_back(std::move(fr));
   }
-  std::printf("bench_tracker: simulated airlock, %d frames %dx%d (%s), %d LOST in the reference pass\n",
-              summary.frames_written, f->seq.camera.width, f->seq.camera.height, summary.Brief().c_str(),
-              f->lost);
+  std::printf("bench_tracker: %s, %zu frames %dx%d, %d LOST in the reference pass\n", source.c_str(),
+              f->frames.size(), f->seq.camera.width, f->seq.camera.height, f->lost);
   g_fixture = f.release();
 }
 
@@ -237,18 +249,21 @@ void BM_Step(benchmark::State& state, const std::string& strategy) {
     lost += r.status == TrackStatus::kLost;
     ++k;
   }
+  state.SetItemsProcessed(static_cast<int64_t>(k));
   const double count = static_cast<double>(std::max<size_t>(k, 1));
-  state.counters["matched"] = matched / count;
-  state.counters["err_px"] = error_px / count;
+  // Averaged over threads (BM_StepTwoThreads): each thread gives its own.
+  const auto avg = [](double v) { return benchmark::Counter(v, benchmark::Counter::kAvgThreads); };
+  state.counters["matched"] = avg(matched / count);
+  state.counters["err_px"] = avg(error_px / count);
   state.counters["lost"] = lost;
-  state.counters["detect_p50"] = Percentile(detect, 0.5);
-  state.counters["detect_p95"] = Percentile(detect, 0.95);
-  state.counters["m3_p50"] = Percentile(m3, 0.5);
-  state.counters["m3_p95"] = Percentile(m3, 0.95);
-  state.counters["m4_p50"] = Percentile(m4, 0.5);
-  state.counters["m4_p95"] = Percentile(m4, 0.95);
-  state.counters["total_p50"] = Percentile(total, 0.5);
-  state.counters["total_p95"] = Percentile(total, 0.95);
+  state.counters["detect_p50"] = avg(Percentile(detect, 0.5));
+  state.counters["detect_p95"] = avg(Percentile(detect, 0.95));
+  state.counters["m3_p50"] = avg(Percentile(m3, 0.5));
+  state.counters["m3_p95"] = avg(Percentile(m3, 0.95));
+  state.counters["m4_p50"] = avg(Percentile(m4, 0.5));
+  state.counters["m4_p95"] = avg(Percentile(m4, 0.95));
+  state.counters["total_p50"] = avg(Percentile(total, 0.5));
+  state.counters["total_p95"] = avg(Percentile(total, 0.95));
 }
 
 }  // namespace
@@ -260,6 +275,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--frames=", 9) == 0) {
       ulysse::g_frames = std::max(3, std::atoi(argv[i] + 9));
+    } else if (std::strncmp(argv[i], "--sequence=", 11) == 0) {
+      ulysse::g_sequence = argv[i] + 11;
     } else {
       args.push_back(argv[i]);
     }
@@ -282,6 +299,11 @@ int main(int argc, char** argv) {
                                  [strategy](benchmark::State& s) { ulysse::BM_Step(s, strategy); })
         ->Unit(benchmark::kMillisecond);
   }
+  benchmark::RegisterBenchmark("BM_StepTwoThreads/prediction-first",
+                               [](benchmark::State& s) { ulysse::BM_Step(s, "prediction-first"); })
+      ->Unit(benchmark::kMillisecond)
+      ->Threads(2)
+      ->UseRealTime();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   delete ulysse::g_fixture;

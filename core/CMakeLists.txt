@@ -14,6 +14,7 @@ function(ulysse_core_part name)
   endif()
 endfunction()
 
+ulysse_core_part(base)
 ulysse_core_part(geometry)
 ulysse_core_part(scene ulysse_core_geometry)
 ulysse_core_part(io ulysse_core_geometry ulysse_core_scene yaml-cpp opencv_core)
@@ -25,5 +26,5 @@ ulysse_core_part(tracking ulysse_core_geometry ulysse_core_scene ulysse_core_io
 
 add_library(ulysse_core INTERFACE)
 target_link_libraries(ulysse_core INTERFACE
-  ulysse_core_geometry ulysse_core_scene ulysse_core_io ulysse_core_features
+  ulysse_core_base ulysse_core_geometry ulysse_core_scene ulysse_core_io ulysse_core_features
   ulysse_core_estimators ulysse_core_viz ulysse_core_tracking)

@@ -114,8 +114,8 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       timing.receive_unix_s = UnixNow();
       refusal = owner_->SubmitFrame(session_id_, frame->sequence(), [this, frame, index, timing]() mutable {
         timing.started = std::chrono::steady_clock::now();
-        owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, const v1::Localization& r) {
-          Completed(index, frame->sequence(), s, r);
+        owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
+          Completed(index, frame->sequence(), s, std::move(r));
         });
       });
       if (!refusal.ok()) --in_flight_;
@@ -156,10 +156,9 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   std::atomic<int> holds_{0};
 
  private:
-  void Completed(uint64_t index, int64_t sequence, const Status& s, const v1::Localization& result) {
+  void Completed(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
     std::unique_lock lock(mutex_);
     --in_flight_;
-    v1::Localization r = result;
     if (!s.ok()) {
       owner_->Refused("Localize", s);
       r.Clear();
@@ -341,9 +340,9 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
     timing.receive_unix_s = UnixNow();
     s = SubmitFrame(req->session_id(), req->sequence(), [this, reactor, req, resp, timing]() mutable {
       timing.started = std::chrono::steady_clock::now();
-      service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, const v1::Localization& r) {
+      service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, v1::Localization r) {
         if (st.ok()) {
-          *resp = r;
+          *resp = std::move(r);
         } else {
           Refused("LocalizeFrame", st);
         }

@@ -1,24 +1,17 @@
 // ulysse-server: the localization service. SIGTERM/SIGINT shut it down
 // gracefully (exit 0); a bad configuration exits 2 with one line saying why.
-#include <malloc.h>
 #include <pthread.h>
 
 #include <csignal>
 #include <cstdio>
 
+#include "core/base/large_buffers.h"
 #include "server/config.h"
 #include "server/log.h"
 #include "server/server.h"
 
 int main(int argc, char** argv) {
-  // Each frame allocates and frees image-sized buffers (a 640x480 frame, its
-  // gradients...). glibc serves blocks that large with mmap and returns them
-  // to the kernel at free, so every frame paid page faults again: measured
-  // with bench/replay, 1.1 ms of kernel time per frame on the workers at 32
-  // robots. Keeping them in the heap (freed memory is reused, trimmed only
-  // past 512 MiB) removes that.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  ulysse::KeepLargeBuffersInHeap();
   // Signals are taken by sigwait on the main thread only: block them before
   // any other thread exists so that every thread inherits the mask.
   sigset_t signals;

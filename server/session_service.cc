@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
-#include <ctime>
-#include <set>
 #include <cstdio>
+#include <ctime>
+#include <optional>
+#include <set>
 
 #include "core/base/error.h"
 #include "core/estimators/correspondence_matches.h"
@@ -391,8 +392,7 @@ Status SessionService::GetRuntime(const std::string& session_id, const std::stri
   rt->localizer = std::make_unique<Localizer>(rt->model, rt->camera, rt->config, rt->motion);
   rt->localizer->Restore(state);
   for (auto& [seq, blob] : storage_->RecentResults(session_id, options_.history_size)) {
-    auto r = std::make_shared<v1::Localization>();
-    if (r->ParseFromString(blob)) rt->recent.emplace(seq, std::move(r));
+    if (v1::Localization r; r.ParseFromString(blob)) rt->recent.emplace(seq, std::move(blob));
   }
   {
     std::lock_guard lock(mutex_);
@@ -405,7 +405,7 @@ Status SessionService::GetRuntime(const std::string& session_id, const std::stri
 
 void SessionService::FillSession(const Runtime& rt, bool with_last, v1::Session* out) const {
   *out = rt.record.session();
-  if (with_last && !rt.recent.empty()) *out->mutable_last() = *rt.recent.rbegin()->second;
+  if (with_last && !rt.recent.empty()) out->mutable_last()->ParseFromString(rt.recent.rbegin()->second);
 }
 
 Status SessionService::GetSession(const v1::GetSessionRequest& request, v1::Session* out) {
@@ -520,7 +520,9 @@ Status SessionService::GetOverlay(const v1::GetOverlayRequest& request, v1::Over
     return {StatusCode::FAILED_PRECONDITION,
             "session '" + request.session_id() + "' has no frame since the server started"};
   }
-  std::string png = RenderOverlayPng(rt->last_image, *rt->model, rt->camera, *it->second);
+  v1::Localization last;
+  if (!last.ParseFromString(it->second)) return {StatusCode::INTERNAL, "the last result could not be read"};
+  std::string png = RenderOverlayPng(rt->last_image, *rt->model, rt->camera, last);
   if (png.empty()) return {StatusCode::INTERNAL, "the overlay could not be encoded"};
   out->set_png(std::move(png));
   out->set_sequence(rt->last_image_sequence);
@@ -536,8 +538,7 @@ bool SessionService::IsResend(const std::string& session_id, int64_t sequence) c
 }
 
 void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& timing, FrameDone done) {
-  v1::Localization empty;
-  auto refuse = [&](const Status& s) { done(s, empty); };
+  auto refuse = [&](const Status& s) { done(s, v1::Localization()); };
   std::shared_ptr<Runtime> rt;
   if (Status s = GetRuntime(frame.session_id(), "frame.session_id", &rt); !s.ok()) return refuse(s);
   if (frame.sequence() < 0) {
@@ -551,28 +552,23 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   if (frame.sequence() <= last) {
     // A resent frame: the stored result, nothing changes. Its commit may
     // still be pending: a barrier answers once it is durable.
-    std::shared_ptr<const v1::Localization> stored;
+    std::optional<std::string> blob;
     auto it = rt->recent.find(frame.sequence());
-    if (it != rt->recent.end()) stored = it->second;
+    if (it != rt->recent.end()) blob = it->second;
     lock.unlock();
-    if (!stored) {
-      if (auto blob = storage_->GetResult(frame.session_id(), frame.sequence())) {
-        auto r = std::make_shared<v1::Localization>();
-        if (r->ParseFromString(*blob)) stored = r;
-      }
-    }
-    if (!stored) {
+    if (!blob) blob = storage_->GetResult(frame.session_id(), frame.sequence());
+    auto reply = std::make_shared<v1::Localization>();
+    if (!blob || !reply->ParseFromString(*blob)) {
       return refuse({StatusCode::OUT_OF_RANGE,
                      "frame.sequence: " + std::to_string(frame.sequence()) + " is older than the last processed frame " +
                          std::to_string(last) + " of session '" + frame.session_id() +
                          "' and not in the stored history"});
     }
     if (metrics_) metrics_->FrameReplayed();
-    auto reply = std::make_shared<v1::Localization>(*stored);
     reply->set_replayed(true);
     storage_->CommitFrameAsync({}, [reply, done](const std::string& error) {
       if (!error.empty()) return done({StatusCode::INTERNAL, "storage: " + error}, v1::Localization());
-      done(Status::OK, *reply);
+      done(Status::OK, std::move(*reply));
     });
     return;
   }
@@ -643,7 +639,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   // processed while this one commits); the reply waits for durability.
   rt->record = std::move(record);
   rt->last_sequence = rt->record.session().last_sequence();
-  rt->recent.emplace(frame.sequence(), result);
+  rt->recent.emplace(frame.sequence(), commit.result_blob);
   while (static_cast<int>(rt->recent.size()) > options_.history_size) rt->recent.erase(rt->recent.begin());
   rt->last_image = gray;
   rt->last_image_sequence = frame.sequence();
@@ -672,14 +668,14 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
       done({StatusCode::INTERNAL, "storage: " + err}, v1::Localization());
       return;
     }
-    v1::Localization reply = *result;
+    v1::Localization reply = std::move(*result);  // called once: the result is ours
     const double persist_ms = MsSince(t_persist);
     reply.mutable_times()->set_persist_ms(persist_ms);
     reply.mutable_times()->set_worker_cpu_ms(worker_cpu_ms);
     reply.set_server_reply_unix_s(UnixNow());
     if (!overlay.empty()) reply.set_overlay_png(overlay);
     if (metrics) metrics->FrameProcessed(status_label, queue_ms, decode_ms, track_ms, persist_ms, MsSince(received));
-    done(Status::OK, reply);
+    done(Status::OK, std::move(reply));
   });
 }
 
@@ -690,10 +686,10 @@ Status SessionService::ProcessFrameSync(const v1::Frame& frame, v1::Localization
   Status status;
   FrameTiming timing;
   timing.receive_unix_s = UnixNow();
-  ProcessFrame(frame, timing, [&](const Status& s, const v1::Localization& r) {
+  ProcessFrame(frame, timing, [&](const Status& s, v1::Localization r) {
     std::lock_guard lock(m);
     status = s;
-    *result = r;
+    *result = std::move(r);
     finished = true;
     cv.notify_one();
   });

@@ -42,7 +42,9 @@ struct FrameTiming {
 
 class SessionService {
  public:
-  using FrameDone = std::function<void(const grpc::Status&, const v1::Localization&)>;
+  // The result is handed over (moved): a Localization with its matched edges
+  // is a few hundred allocations to copy, on the store's single thread.
+  using FrameDone = std::function<void(const grpc::Status&, v1::Localization)>;
 
   SessionService(Storage* storage, Metrics* metrics, ServiceOptions options);
 
@@ -80,8 +82,10 @@ class SessionService {
     TrackerConfig config;
     MotionSpec motion;
     std::unique_ptr<Localizer> localizer;
-    // Recent results (also those whose commit is still pending), newest last.
-    std::map<int64_t, std::shared_ptr<const v1::Localization>> recent;
+    // Recent results (also those whose commit is still pending), newest last,
+    // serialized as stored: read only for resends and operators, so the
+    // reply itself can be moved out instead of copied.
+    std::map<int64_t, std::string> recent;
     cv::Mat last_image;  // for GetOverlay; memory only
     int64_t last_image_sequence = -1;
   };

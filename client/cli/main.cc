@@ -6,8 +6,10 @@
 #include <exception>
 
 #include "client/cli/commands.h"
+#include "core/base/large_buffers.h"
 
 int main(int argc, char** argv) {
+  ulysse::KeepLargeBuffersInHeap();  // track, stream and replay handle a frame after another
   CLI::App app{"ulysse: model-based localization of a robot from straight edges"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ulysse 0.1.0");

@@ -215,9 +215,9 @@ bool RobotStream::Send(v1::Frame frame) {
     return failed_ || closing_ || static_cast<int>(unanswered_.size()) < options_.max_in_flight;
   });
   if (failed_ || closing_) return false;
-  unanswered_.push_back(std::move(frame));
+  unanswered_.push_back(std::make_shared<const v1::Frame>(std::move(frame)));
   ++stats_.sent;
-  cv_.notify_all();
+  writer_cv_.notify_one();
   return true;
 }
 
@@ -243,6 +243,7 @@ void RobotStream::Close() {
     if (context_) context_->TryCancel();
   }
   cv_.notify_all();
+  writer_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
@@ -299,7 +300,7 @@ void RobotStream::Run() {
         got_reply = true;
         std::lock_guard lock(mutex_);
         // Results come in write order; match by sequence to be safe.
-        while (!unanswered_.empty() && unanswered_.front().sequence() != r.sequence()) {
+        while (!unanswered_.empty() && unanswered_.front()->sequence() != r.sequence()) {
           unanswered_.pop_front();
           if (written_on_connection_ > 0) --written_on_connection_;
         }
@@ -314,20 +315,21 @@ void RobotStream::Run() {
       reader_done = true;
       std::lock_guard lock(mutex_);
       cv_.notify_all();
+      writer_cv_.notify_all();
     });
     // Writer: everything unanswered, in order, then new frames as they come.
     bool write_failed = false;
     for (;;) {
-      v1::Frame next;
+      std::shared_ptr<const v1::Frame> next;
       {
         std::unique_lock lock(mutex_);
-        cv_.wait(lock, [&] { return closing_ || reader_done || written_on_connection_ < unanswered_.size(); });
+        writer_cv_.wait(lock, [&] { return closing_ || reader_done || written_on_connection_ < unanswered_.size(); });
         if (closing_ || reader_done) break;
         next = unanswered_[written_on_connection_];
         ++written_on_connection_;
         ++stats_.written;
       }
-      if (!rw->Write(next)) {
+      if (!rw->Write(*next)) {
         write_failed = true;
         break;
       }
@@ -370,7 +372,7 @@ void RobotStream::Run() {
       return;
     }
     std::unique_lock lock(mutex_);
-    cv_.wait_for(lock, backoff, [&] { return closing_; });
+    writer_cv_.wait_for(lock, backoff, [&] { return closing_; });
     backoff = std::min(options_.reconnect_max, backoff * 2);
   }
 }

@@ -111,8 +111,11 @@ class RobotStream {
   RobotStreamOptions options_;
 
   mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<v1::Frame> unanswered_;   // in Send order
+  std::condition_variable cv_;         // results, room to send, failure: the caller's threads
+  std::condition_variable writer_cv_;  // frames to write, closing: the stream's writer
+  // In Send order. Shared with the writer, which writes one outside the lock
+  // while the reader may drop answered ones: no copy of the image per write.
+  std::deque<std::shared_ptr<const v1::Frame>> unanswered_;
   size_t written_on_connection_ = 0;   // of unanswered_, written on the current connection
   std::deque<v1::Localization> results_;
   bool closing_ = false;
