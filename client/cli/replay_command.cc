@@ -146,54 +146,45 @@ int RunReplay(const ReplayOptions& o) {
       RobotReport& rep = reports[i];
       const std::string id = prefix + "-" + std::to_string(i);
       Client client(client_options);  // each robot its own channel
+      std::mutex mutex;  // sent_at and rep, shared with the stream's reader thread
+      std::map<int64_t, std::chrono::steady_clock::time_point> sent_at;
       RobotStreamOptions stream_options;
       stream_options.max_in_flight = o.max_in_flight;
+      stream_options.on_result = [&](v1::Localization r) {
+        const auto now = std::chrono::steady_clock::now();
+        std::lock_guard lock(mutex);
+        auto it = sent_at.find(r.sequence());
+        if (it != sent_at.end()) {
+          const double latency_ms = std::chrono::duration<double, std::milli>(now - it->second).count();
+          rep.answers.push_back({std::chrono::duration<double>(now - t0).count(), latency_ms, r.has_error(),
+                                 r.has_error() ? 0.0 : (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3});
+          sent_at.erase(it);
+        }
+        ++rep.answered;
+        ++total_answered;
+        if (r.has_error()) {
+          ++rep.errors[StatusCodeName(static_cast<grpc::StatusCode>(r.error().code()))];
+          ++total_errors;
+          return;
+        }
+        if (!r.replayed()) rep.server.Add(r);
+        if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
+        if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
+        if (r.status() == v1::TRACK_STATUS_LOST) ++rep.lost;
+        const size_t index = PingPong(r.sequence(), frames.size());
+        if (truth[index]) {
+          const Rigid3 estimate = ToRigid(r.world_from_cam());
+          const double te = PositionDistance(estimate, *truth[index]);
+          rep.sum_t_err += te;
+          rep.max_t_err = std::max(rep.max_t_err, te);
+          rep.sum_r_err += RotationDistanceDeg(estimate, *truth[index]);
+          ++rep.scored;
+        }
+      };
       client.WaitForConnected(std::chrono::seconds(10));  // a failure shows as the stream's error
       auto stream = client.OpenRobotStream(stream_options);
       connected.count_down();
       start.wait();
-      std::mutex mutex;
-      std::map<int64_t, std::chrono::steady_clock::time_point> sent_at;
-      std::thread receiver([&] {
-        for (;;) {
-          v1::Localization r;
-          if (!stream->Next(&r, std::chrono::milliseconds(200))) {
-            std::lock_guard lock(mutex);
-            if (stop && sent_at.empty()) return;
-            if (!stream->status().ok()) return;
-            continue;
-          }
-          const auto now = std::chrono::steady_clock::now();
-          std::lock_guard lock(mutex);
-          auto it = sent_at.find(r.sequence());
-          if (it != sent_at.end()) {
-            const double latency_ms = std::chrono::duration<double, std::milli>(now - it->second).count();
-            rep.answers.push_back({std::chrono::duration<double>(now - t0).count(), latency_ms, r.has_error(),
-                                   r.has_error() ? 0.0 : (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3});
-            sent_at.erase(it);
-          }
-          ++rep.answered;
-          ++total_answered;
-          if (r.has_error()) {
-            ++rep.errors[StatusCodeName(static_cast<grpc::StatusCode>(r.error().code()))];
-            ++total_errors;
-            continue;
-          }
-          if (!r.replayed()) rep.server.Add(r);
-          if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
-          if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
-          if (r.status() == v1::TRACK_STATUS_LOST) ++rep.lost;
-          const size_t index = PingPong(r.sequence(), frames.size());
-          if (truth[index]) {
-            const Rigid3 estimate = ToRigid(r.world_from_cam());
-            const double te = PositionDistance(estimate, *truth[index]);
-            rep.sum_t_err += te;
-            rep.max_t_err = std::max(rep.max_t_err, te);
-            rep.sum_r_err += RotationDistanceDeg(estimate, *truth[index]);
-            ++rep.scored;
-          }
-        }
-      });
       const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
       // Robots start spread over one period so that they do not send in
       // bursts, or over --ramp-up: a fleet does not switch on in 100 ms, and
@@ -215,15 +206,10 @@ int RunReplay(const ReplayOptions& o) {
         next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       }
       stream->WaitAnswered(std::chrono::seconds(10));
-      {
-        std::lock_guard lock(mutex);
-        stop = true;
-        sent_at.clear();
-      }
-      receiver.join();
+      const grpc::Status status = stream->status();
       rep.reconnects = stream->stats().reconnects;
-      if (!stream->status().ok()) ++rep.errors[std::string("stream ") + StatusCodeName(stream->status().error_code())];
-      stream->Close();
+      stream->Close();  // every result handed over: rep is ours again
+      if (!status.ok()) ++rep.errors[std::string("stream ") + StatusCodeName(status.error_code())];
     });
   }
   connected.wait();
@@ -242,10 +228,10 @@ int RunReplay(const ReplayOptions& o) {
     }
   });
   for (auto& t : threads) t.join();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stop = true;
   progress.join();
   std::fprintf(stderr, "\n");
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<double> all;
   ServerTimes server;

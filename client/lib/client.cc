@@ -298,7 +298,7 @@ void RobotStream::Run() {
       v1::Localization r;
       while (rw->Read(&r)) {
         got_reply = true;
-        std::lock_guard lock(mutex_);
+        std::unique_lock lock(mutex_);
         // Results come in write order; match by sequence to be safe.
         while (!unanswered_.empty() && unanswered_.front()->sequence() != r.sequence()) {
           unanswered_.pop_front();
@@ -309,7 +309,14 @@ void RobotStream::Run() {
           if (written_on_connection_ > 0) --written_on_connection_;
         }
         ++stats_.answered;
-        results_.push_back(std::move(r));
+        if (options_.on_result) {
+          lock.unlock();
+          options_.on_result(std::move(r));
+          r.Clear();
+          lock.lock();
+        } else {
+          results_.push_back(std::move(r));
+        }
         cv_.notify_all();
       }
       reader_done = true;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 
 namespace ulysse {
 namespace {
@@ -16,10 +17,33 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
   // One pixel of background all around: neighbour access needs no bounds checks.
   const int w = edges.cols + 2, h = edges.rows + 2;
   std::vector<uint8_t> state(static_cast<size_t>(w) * h, kBackground);
+  // Edge pixels are a few percent of the image: list them (in raster order)
+  // in the one pass over it, and visit only them afterwards.
+  std::vector<int> pixels;
+  pixels.reserve(static_cast<size_t>(edges.total() / 16));
   for (int y = 0; y < edges.rows; ++y) {
     const uchar* row = edges.ptr<uchar>(y);
-    uint8_t* out = &state[static_cast<size_t>(y + 1) * w + 1];
-    for (int x = 0; x < edges.cols; ++x) out[x] = row[x] ? kFree : kBackground;
+    const int base = (y + 1) * w + 1;
+    uint8_t* out = &state[base];
+    int x = 0;
+    // Whole zero words are skipped 8 pixels at a time.
+    for (; x + 8 <= edges.cols; x += 8) {
+      uint64_t word;
+      std::memcpy(&word, row + x, sizeof word);
+      if (word == 0) continue;
+      for (int k = x; k < x + 8; ++k) {
+        if (row[k]) {
+          out[k] = kFree;
+          pixels.push_back(base + k);
+        }
+      }
+    }
+    for (; x < edges.cols; ++x) {
+      if (row[x]) {
+        out[x] = kFree;
+        pixels.push_back(base + x);
+      }
+    }
   }
   // Neighbours in circular order (for the crossing number) ...
   const int ring[8] = {-w, -w + 1, 1, w + 1, w, w - 1, -1, -w - 1};
@@ -28,13 +52,13 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
   const int walk[8] = {1, -1, w, -w, w + 1, w - 1, -w + 1, -w - 1};
 
   std::vector<int> junctions;
-  for (int i = w; i < w * (h - 1); ++i) {
-    if (state[i] == kBackground) continue;
+  for (int i : pixels) {
     int crossings = 0;
+    bool a = state[i + ring[7]] != kBackground;
     for (int k = 0; k < 8; ++k) {
-      const bool a = state[i + ring[k]] != kBackground;
-      const bool b = state[i + ring[(k + 1) % 8]] != kBackground;
+      const bool b = state[i + ring[k]] != kBackground;
       crossings += (!a && b);
+      a = b;
     }
     if (crossings >= 3) junctions.push_back(i);
   }
@@ -52,7 +76,7 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
     return -1;
   };
   std::vector<int> forward, backward;
-  for (int start = w; start < w * (h - 1); ++start) {
+  for (int start : pixels) {
     if (state[start] != kFree) continue;
     state[start] = kVisited;
     forward.assign(1, start);

@@ -65,6 +65,11 @@ struct RobotStreamOptions {
   std::chrono::milliseconds reconnect_initial{100};
   std::chrono::milliseconds reconnect_max{2000};
   std::chrono::milliseconds give_up{30000};  // no successful reconnection for this long: fail
+  // When set, each result is handed to it on the stream's reader thread, in
+  // Send order, instead of being queued for Next (a load generator saves a
+  // thread wake-up per frame). It must not call the stream; it has returned
+  // for every result once Close() returns.
+  std::function<void(v1::Localization)> on_result;
 };
 
 struct RobotStreamStats {
