@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
+#include <mutex>
 #include <thread>
 
 #include "tests/server/server_process.h"
@@ -188,6 +189,39 @@ TEST_F(ServiceTest, EightRobotsInParallelDoNotMix) {
     listed += page.sessions_size();
   }
   EXPECT_EQ(listed, kRobots);
+}
+
+
+TEST_F(ServiceTest, ResultCallbackGetsEveryResultInOrder) {
+  // RobotStreamOptions::on_result (the replay client's path): every result
+  // comes to the callback, in order, none to Next, and all of them have been
+  // handed over once Close returns.
+  v1::Session session;
+  ASSERT_TRUE(client_->CreateSession(SessionFor(*seq_, "callback-robot", model_id_), &session).ok());
+  std::mutex mutex;
+  std::vector<v1::Localization> results;
+  RobotStreamOptions options;
+  options.max_in_flight = 3;
+  options.on_result = [&](v1::Localization r) {
+    std::lock_guard lock(mutex);
+    results.push_back(std::move(r));
+  };
+  auto stream = client_->OpenRobotStream(options);
+  const int n = static_cast<int>(seq_->frames.size());
+  for (int i = 0; i < n; ++i) ASSERT_TRUE(stream->Send(FrameOf(*seq_, "callback-robot", i, i)));
+  EXPECT_TRUE(stream->WaitAnswered(std::chrono::seconds(60)));
+  v1::Localization queued;
+  EXPECT_FALSE(stream->Next(&queued, std::chrono::milliseconds(50)));
+  EXPECT_EQ(stream->stats().answered, n);
+  stream->Close();
+  ASSERT_EQ(static_cast<int>(results.size()), n);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_FALSE(results[i].has_error()) << results[i].error().message();
+    EXPECT_EQ(results[i].sequence(), i);
+    EXPECT_LT(PositionDistance(FromPose(results[i].world_from_cam()), TruthAt(*seq_, seq_->frames[i].timestamp)->pose),
+              0.05)
+        << "frame " << i;
+  }
 }
 
 }  // namespace
