@@ -27,7 +27,15 @@ WorkerPool::Admission WorkerPool::Submit(const std::string& key, std::function<v
     if (max_wait_ms > 0) {
       const int own = it != strands_.end() ? static_cast<int>(it->second->tasks.size()) : 0;
       const double ahead_ms = queued_ * mean_task_ms_ / thread_count_;
-      if (queued_ > own && ahead_ms > max_wait_ms) return Admission::kOverloaded;
+      if (queued_ > own && ahead_ms > max_wait_ms) {
+        if (key.empty()) return Admission::kOverloaded;
+        int& refused = refused_in_a_row_[key];
+        if (refused < kMaxRefusedInARow || ahead_ms > 2 * max_wait_ms) {
+          ++refused;
+          return Admission::kOverloaded;
+        }
+      }
+      if (!key.empty()) refused_in_a_row_.erase(key);
     }
     ++queued_;
     if (key.empty()) {

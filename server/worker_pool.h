@@ -36,6 +36,12 @@ class WorkerPool {
   // to other keys: a key that queues work only behind itself is not over
   // anyone's capacity. Only limited tasks (frames) feed the mean: a rare slow
   // administrative task would otherwise make the next frames look expensive.
+  // No key starves: one refused kMaxRefusedInARow times in a row is admitted
+  // while the estimate stays under twice the limit. Robots whose frames come
+  // when the queue is longest would otherwise lose most of them, and a robot
+  // that misses a long stretch of frames loses its track; the latency stays
+  // bounded.
+  static constexpr int kMaxRefusedInARow = 2;
   Admission Submit(const std::string& key, std::function<void()> task, double max_wait_ms = 0);
   // Tasks queued, not yet started.
   int Queued() const;
@@ -65,6 +71,9 @@ class WorkerPool {
   std::deque<std::shared_ptr<Strand>> ready_;
   std::deque<Task> unordered_;
   int queued_ = 0;
+  // Keys whose last limited tasks were refused, and how many in a row (a key
+  // leaves at its next admission: only the keys being refused are here).
+  std::unordered_map<std::string, int> refused_in_a_row_;
   double mean_task_ms_ = 0;  // 0 until a task ran
   bool stopping_ = false;
   std::vector<std::thread> threads_;

@@ -102,5 +102,37 @@ TEST(WorkerPool, OverloadRefusesOnlyWhenOthersWorkIsAhead) {
   EXPECT_EQ(pool.Submit("c", [] {}), WorkerPool::Admission::kStopped);
 }
 
+TEST(WorkerPool, OverloadNeverRefusesAKeyMoreThanTwiceInARow) {
+  WorkerPool pool(1, 100);
+  ASSERT_EQ(pool.Submit("warm", [] { std::this_thread::sleep_for(std::chrono::milliseconds(20)); }, 1000),
+            WorkerPool::Admission::kQueued);
+  std::atomic<bool> started{false}, release{false};
+  ASSERT_EQ(pool.Submit("block", [&] {
+    started = true;
+    while (!release) std::this_thread::yield();
+  }), WorkerPool::Admission::kQueued);
+  while (!started) std::this_thread::yield();  // the mean task time is now about 20 ms
+  const double mean = pool.MeanTaskMs();
+  ASSERT_GE(mean, 20.0);
+  ASSERT_EQ(pool.Submit("b", [] {}, 1), WorkerPool::Admission::kQueued);  // nothing ahead
+  // One task ahead (~mean ms). With a limit just under it, c is refused
+  // twice, then admitted: the estimate is under twice the limit.
+  const double limit = 0.9 * mean;
+  EXPECT_EQ(pool.Submit("c", [] {}, limit), WorkerPool::Admission::kOverloaded);
+  EXPECT_EQ(pool.Submit("c", [] {}, limit), WorkerPool::Admission::kOverloaded);
+  EXPECT_EQ(pool.Submit("c", [] {}, limit), WorkerPool::Admission::kQueued);
+  // Admitted, its count starts again (b's and c's tasks are ahead of d).
+  EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kOverloaded);
+  EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kOverloaded);
+  EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kQueued);
+  // Past twice the limit a starving key is still refused: latency stays bounded.
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(pool.Submit("e", [] {}, 0.5 * mean), WorkerPool::Admission::kOverloaded) << "attempt " << i;
+  }
+  EXPECT_EQ(pool.Queued(), 3);
+  release = true;
+  pool.Shutdown();
+}
+
 }  // namespace
 }  // namespace ulysse::server
