@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "server/worker_pool.h"
@@ -13,6 +15,27 @@ namespace ulysse::server {
 namespace {
 
 bool Queued(WorkerPool::Admission a) { return a == WorkerPool::Admission::kQueued; }
+
+// Keeps one worker busy with an unlimited task of `key` until Release() (or
+// destruction); the constructor returns once the task runs.
+class BusyWorker {
+ public:
+  BusyWorker(WorkerPool& pool, const std::string& key) : state_(std::make_shared<State>()) {
+    EXPECT_TRUE(Queued(pool.Submit(key, [state = state_] {
+      state->started = true;
+      while (!state->release) std::this_thread::yield();
+    })));
+    while (!state_->started) std::this_thread::yield();
+  }
+  ~BusyWorker() { Release(); }
+  void Release() { state_->release = true; }
+
+ private:
+  struct State {
+    std::atomic<bool> started{false}, release{false};
+  };
+  std::shared_ptr<State> state_;  // shared with the task, which may outlive this
+};
 
 TEST(WorkerPool, TasksOfOneKeyRunInOrderOneAtATime) {
   WorkerPool pool(4, 1000);
@@ -54,19 +77,13 @@ TEST(WorkerPool, DifferentKeysRunInParallel) {
 
 TEST(WorkerPool, FullQueueRefusesInsteadOfGrowing) {
   WorkerPool pool(1, 3);
-  std::atomic<bool> release{false};
-  std::atomic<bool> started{false};
-  ASSERT_TRUE(Queued(pool.Submit("a", [&] {
-    started = true;
-    while (!release) std::this_thread::yield();
-  })));
-  while (!started) std::this_thread::yield();  // the worker is busy; the queue is empty
+  BusyWorker busy(pool, "a");  // the worker is busy; the queue is empty
   EXPECT_EQ(pool.Submit("a", [] {}), WorkerPool::Admission::kQueued);
   EXPECT_EQ(pool.Submit("b", [] {}), WorkerPool::Admission::kQueued);
   EXPECT_EQ(pool.Submit("", [] {}), WorkerPool::Admission::kQueued);
   EXPECT_EQ(pool.Queued(), 3);
   EXPECT_EQ(pool.Submit("c", [] {}), WorkerPool::Admission::kFull);
-  release = true;
+  busy.Release();
   pool.Shutdown();
   EXPECT_EQ(pool.Queued(), 0);
   EXPECT_EQ(pool.Submit("a", [] {}), WorkerPool::Admission::kStopped);
@@ -82,12 +99,7 @@ TEST(WorkerPool, OverloadRefusesOnlyWhenOthersWorkIsAhead) {
             WorkerPool::Admission::kQueued);
   ASSERT_EQ(pool.Submit("warm", [] { std::this_thread::sleep_for(std::chrono::milliseconds(50)); }, 1000),
             WorkerPool::Admission::kQueued);
-  std::atomic<bool> started{false}, release{false};
-  ASSERT_EQ(pool.Submit("a", [&] {
-    started = true;
-    while (!release) std::this_thread::yield();
-  }), WorkerPool::Admission::kQueued);
-  while (!started) std::this_thread::yield();  // "warm" ran: the mean task time is >= 50 ms
+  BusyWorker busy(pool, "a");  // "warm" ran: the mean task time is >= 50 ms
   EXPECT_GE(pool.MeanTaskMs(), 50.0);
   EXPECT_LT(pool.MeanTaskMs(), 300.0) << "the unlimited task is not in the mean";
   ASSERT_EQ(pool.Submit("b", [] {}, 10), WorkerPool::Admission::kQueued);  // nothing queued ahead
@@ -97,7 +109,7 @@ TEST(WorkerPool, OverloadRefusesOnlyWhenOthersWorkIsAhead) {
   EXPECT_EQ(pool.Submit("b", [] {}, 10), WorkerPool::Admission::kQueued);
   EXPECT_EQ(pool.Submit("c", [] {}), WorkerPool::Admission::kQueued);
   EXPECT_EQ(pool.Queued(), 3);
-  release = true;
+  busy.Release();
   pool.Shutdown();
   EXPECT_EQ(pool.Submit("c", [] {}), WorkerPool::Admission::kStopped);
 }
@@ -106,12 +118,7 @@ TEST(WorkerPool, OverloadNeverRefusesAKeyMoreThanTwiceInARow) {
   WorkerPool pool(1, 100);
   ASSERT_EQ(pool.Submit("warm", [] { std::this_thread::sleep_for(std::chrono::milliseconds(20)); }, 1000),
             WorkerPool::Admission::kQueued);
-  std::atomic<bool> started{false}, release{false};
-  ASSERT_EQ(pool.Submit("block", [&] {
-    started = true;
-    while (!release) std::this_thread::yield();
-  }), WorkerPool::Admission::kQueued);
-  while (!started) std::this_thread::yield();  // the mean task time is now about 20 ms
+  BusyWorker busy(pool, "block");  // "warm" ran: the mean task time is now about 20 ms
   const double mean = pool.MeanTaskMs();
   ASSERT_GE(mean, 20.0);
   ASSERT_EQ(pool.Submit("b", [] {}, 1), WorkerPool::Admission::kQueued);  // nothing ahead
@@ -130,7 +137,7 @@ TEST(WorkerPool, OverloadNeverRefusesAKeyMoreThanTwiceInARow) {
     EXPECT_EQ(pool.Submit("e", [] {}, 0.5 * mean), WorkerPool::Admission::kOverloaded) << "attempt " << i;
   }
   EXPECT_EQ(pool.Queued(), 3);
-  release = true;
+  busy.Release();
   pool.Shutdown();
 }
 
