@@ -67,8 +67,8 @@ struct RobotStreamOptions {
   std::chrono::milliseconds give_up{30000};  // no successful reconnection for this long: fail
   // When set, each result is handed to it on the stream's reader thread, in
   // Send order, instead of being queued for Next (a load generator saves a
-  // thread wake-up per frame). It must not call the stream; it has returned
-  // for every result once Close() returns.
+  // thread wake-up per frame). It must neither call the stream nor throw; it
+  // has returned for every result once Close() returns.
   std::function<void(v1::Localization)> on_result;
 };
 
