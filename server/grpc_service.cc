@@ -227,7 +227,8 @@ GrpcService::GrpcService(SessionService* service, WorkerPool* pool, const Authen
 Status GrpcService::SubmitFrame(const std::string& session_id, int64_t sequence, std::function<void()> task) {
   // A resent frame is answered from the stored history at no cost: never shed.
   const double limit = service_->IsResend(session_id, sequence) ? 0 : max_queue_wait_ms_;
-  switch (pool_->Submit(session_id, std::move(task), limit)) {
+  const WorkerPool::Admission admission = pool_->Submit(session_id, std::move(task), limit);
+  switch (admission) {
     case WorkerPool::Admission::kQueued:
       return Status::OK;
     case WorkerPool::Admission::kOverloaded: {
@@ -240,11 +241,14 @@ Status GrpcService::SubmitFrame(const std::string& session_id, int64_t sequence,
       return {StatusCode::RESOURCE_EXHAUSTED, message};
     }
     case WorkerPool::Admission::kFull:
-      return draining_ ? kDraining : kBusy;
     case WorkerPool::Admission::kStopped:
-      return kDraining;
+      return NotQueued(admission);
   }
   return kDraining;  // not reached: every Admission is handled above
+}
+
+Status GrpcService::NotQueued(WorkerPool::Admission admission) const {
+  return admission == WorkerPool::Admission::kFull && !draining_ ? kBusy : kDraining;
 }
 
 Status GrpcService::Check(grpc::CallbackServerContext* ctx, Action action, const std::string& session_id,
@@ -268,7 +272,7 @@ grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, c
   Principal principal;
   Status s = draining_ ? kDraining : Check(ctx, action, session_id, &principal);
   if (s.ok()) {
-    const bool queued = WorkerPool::Admission::kQueued == pool_->Submit(strand, [this, reactor, rpc, fn]() mutable {
+    const WorkerPool::Admission admission = pool_->Submit(strand, [this, reactor, rpc, fn]() mutable {
       Status result;
       try {
         result = fn();
@@ -280,8 +284,8 @@ grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, c
       reactor->Finish(result);
     });
     if (metrics_) metrics_->SetQueueDepth(pool_->Queued());
-    if (queued) return reactor;
-    s = draining_ ? kDraining : kBusy;
+    if (admission == WorkerPool::Admission::kQueued) return reactor;
+    s = NotQueued(admission);
   }
   Refused(rpc, s);
   reactor->Finish(s);

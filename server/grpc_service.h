@@ -76,6 +76,9 @@ class GrpcService final : public v1::Localizer::CallbackService {
   // Queues a frame's work on its session's strand; OK, or the refusal to
   // answer (over capacity: shed; queue full; shutting down).
   grpc::Status SubmitFrame(const std::string& session_id, int64_t sequence, std::function<void()> task);
+  // The answer to a task the pool did not queue: its queue full (busy) or
+  // stopped (shutting down).
+  grpc::Status NotQueued(WorkerPool::Admission admission) const;
   void Register(FrameStream* stream);
   void Unregister(FrameStream* stream);
 

@@ -26,7 +26,8 @@ class Metrics {
   void FrameProcessed(const std::string& status, double queue_ms, double decode_ms,
                       double track_ms, double persist_ms, double total_ms);
   void FrameReplayed();
-  // A frame refused unprocessed: it would have waited too long for a worker.
+  // A frame refused unprocessed: it would have waited too long behind other
+  // robots' work (admission control).
   void FrameShed();
   // A refused request, by gRPC status code name.
   void Error(const std::string& rpc, const std::string& code);
