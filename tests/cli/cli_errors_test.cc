@@ -2,10 +2,12 @@
 // what was wrong, for every command. Runs the real binary.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <string>
 
@@ -41,6 +43,9 @@ struct BadCase {
   const char* message;  // a part of the one line expected on stderr
 };
 
+// For gtest's listing and messages: the arguments, not the struct's bytes.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << "'" << c.args << "'"; }
+
 class CliBadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(CliBadInput, ExitsTwoWithOneClearLine) {
@@ -70,7 +75,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"track --sequence /nonexistent/seq", "no such sequence"},
         BadCase{"track --sequence /nonexistent/seq --stride 0", "must be a positive number, got '0'"},
         BadCase{"eval /nonexistent/a.txt /nonexistent/b.txt", "/nonexistent/a.txt: cannot open file"},
-        BadCase{"detect a.png --bogus-flag", "not expected: --bogus-flag"}));
+        BadCase{"detect a.png --bogus-flag", "not expected: --bogus-flag"}),
+    // Stable, readable test names (the default prints the struct's bytes, which
+    // hold pointers and change from build to build): index and the arguments.
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      std::string name = "case" + std::to_string(info.index) + "_";
+      std::string args = info.param.args;
+      if (args.size() > 48) args.resize(48);
+      for (char c : args) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return name;
+    });
 
 TEST(Cli, HelpForEveryCommandExitsZero) {
   for (const char* cmd : {"", "detect", "project", "init-pose", "simulate", "track", "eval"}) {
