@@ -9,6 +9,12 @@ foreach(src ${benches})
   target_compile_definitions(bench_${stem} PRIVATE
     ULYSSE_DATA_DIR="${ULYSSE_DATA_DIR}" ULYSSE_SHARED_DATA_DIR="${ULYSSE_SHARED_DATA_DIR}")
 endforeach()
+# The server's frame decoding: needs the server library (built with the server).
+if(TARGET ulysse_server)
+  target_link_libraries(bench_image_decode PRIVATE ulysse_server)
+else()
+  set_target_properties(bench_image_decode PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
 
 # bench_visp_compare (issue 3, d): ViSP's edge tracker side by side, when
 # libvisp-dev is installed (scripts/setup --bench). VISPConfig.cmake sets

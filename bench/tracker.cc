@@ -34,6 +34,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/frame_bench_flags.h"
 #include "core/base/error.h"
 #include "core/features/detector.h"
 #include "core/io/sequence.h"
@@ -270,21 +271,11 @@ void BM_Step(benchmark::State& state, const std::string& strategy) {
 }  // namespace ulysse
 
 int main(int argc, char** argv) {
-  // Our own flag first; Google Benchmark rejects unknown ones.
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--frames=", 9) == 0) {
-      ulysse::g_frames = std::max(3, std::atoi(argv[i] + 9));
-    } else if (std::strncmp(argv[i], "--sequence=", 11) == 0) {
-      ulysse::g_sequence = argv[i] + 11;
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
-  int n = static_cast<int>(args.size());
-  cv::setNumThreads(1);
-  benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  ulysse::FrameBenchFlags flags;
+  flags.frames = ulysse::g_frames;
+  if (!ulysse::InitFrameBench(argc, argv, 3, &flags)) return 1;
+  ulysse::g_frames = flags.frames;
+  ulysse::g_sequence = flags.sequence;
   try {
     ulysse::BuildFixture();
   } catch (const std::exception& e) {

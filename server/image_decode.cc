@@ -3,6 +3,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "server/png_gray8_decode.h"
+
 namespace ulysse::server {
 namespace {
 
@@ -103,6 +105,13 @@ bool DecodeImage(const v1::Image& image, const ImageLimits& limits, int expected
       }
       if (!CheckSize(w, h, limits, expected_width, expected_height, "frame.image.encoded", error)) {
         return false;
+      }
+      if (format == "png") {
+        switch (DecodePngGray8(bytes, gray, &why)) {
+          case PngGray8Decode::kDecoded: return true;
+          case PngGray8Decode::kCorrupt: return Fail(error, "frame.image.encoded: corrupt png (" + why + ")");
+          case PngGray8Decode::kOtherFormat: break;  // colour, 16-bit, interlaced: OpenCV below
+        }
       }
       cv::Mat decoded;
       try {

@@ -1,7 +1,8 @@
 #pragma once
-// Frame images to 8-bit gray: PNG or JPEG bytes (cv::imdecode, after reading
-// the dimensions from the header so that a small file announcing a huge image
-// is refused before any allocation), or raw GRAY8/RGB8 with their size.
+// Frame images to 8-bit gray: PNG or JPEG bytes (cv::imdecode, or for 8-bit
+// gray PNG the faster DecodePngGray8, after reading the dimensions from the
+// header so that a small file announcing a huge image is refused before any
+// allocation), or raw GRAY8/RGB8 with their size.
 // Never throws; on bad input returns false with *error naming the field.
 #include <cstdint>
 #include <string>

@@ -6,7 +6,10 @@ endif()
 if(NOT ULYSSE_BUILD_SERVER)
   message(FATAL_ERROR "ULYSSE_FUZZ needs ULYSSE_BUILD_SERVER")
 endif()
-set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+# FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION (libFuzzer's convention): the PNG
+# fast path skips chunk CRCs, or nearly every mutation would stop there.
+set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+               -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
 # The code under test carries the coverage instrumentation (and ASan/UBSan
 # checks) too: the server and every compiled core part, since a frame goes
 # through features, estimators and tracking.

@@ -1,5 +1,5 @@
-// libFuzzer: frame image decoding (PNG/JPEG header peek and cv::imdecode,
-// raw images). Must return true or false with a message; never crash.
+// libFuzzer: frame image decoding (PNG/JPEG header peek, the 8-bit gray PNG
+// fast path, cv::imdecode, raw images). Must return true or false with a message; never crash.
 #include <cstddef>
 #include <cstdint>
 #include <string>
