@@ -86,6 +86,9 @@ struct RobotReport {
   double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
   int64_t scored = 0;
   int64_t reconnects = 0;
+  // Frames refused one after the other: the gap the tracker has to bridge
+  // (a robot's results come in order).
+  int64_t refused_run = 0, longest_refused_run = 0;
   ServerTimes server;
 };
 
@@ -165,8 +168,10 @@ int RunReplay(const ReplayOptions& o) {
         if (r.has_error()) {
           ++rep.errors[StatusCodeName(static_cast<grpc::StatusCode>(r.error().code()))];
           ++total_errors;
+          rep.longest_refused_run = std::max(rep.longest_refused_run, ++rep.refused_run);
           return;
         }
+        rep.refused_run = 0;
         if (!r.replayed()) rep.server.Add(r);
         if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
         if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
@@ -236,7 +241,7 @@ int RunReplay(const ReplayOptions& o) {
   std::vector<double> all;
   ServerTimes server;
   std::map<std::string, int64_t> errors;
-  int64_t sent = 0, answered = 0;
+  int64_t sent = 0, answered = 0, longest_refused_run = 0;
   nlohmann::json robots = nlohmann::json::array();
   for (int i = 0; i < o.robots; ++i) {
     const RobotReport& r = reports[i];
@@ -255,7 +260,9 @@ int RunReplay(const ReplayOptions& o) {
                       {"mean_translation_error_m", r.scored ? r.sum_t_err / r.scored : 0.0},
                       {"max_translation_error_m", r.max_t_err},
                       {"mean_rotation_error_deg", r.scored ? r.sum_r_err / r.scored : 0.0},
-                      {"reconnects", r.reconnects}});
+                      {"reconnects", r.reconnects},
+                      {"longest_refused_run", r.longest_refused_run}});
+    longest_refused_run = std::max(longest_refused_run, r.longest_refused_run);
   }
   // Second by second: a load that the server keeps up with is flat; one it
   // sheds shows its errors, not a latency that grows.
@@ -304,6 +311,7 @@ int RunReplay(const ReplayOptions& o) {
                         {"p99", Percentile(all, 0.99)},
                         {"max", all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())}}},
                       {"errors", errors},
+                      {"longest_refused_run", longest_refused_run},
                       {"image", o.raw ? "raw GRAY8" : "encoded file bytes"},
                       {"server_ms", server_json},
                       {"timeline", timeline},
@@ -324,6 +332,9 @@ int RunReplay(const ReplayOptions& o) {
                 server.persist / n, server.total / n, Percentile(server.totals, 0.99));
     std::printf("errors:%s\n", errors.empty() ? " none" : "");
     for (auto& [k, v] : errors) std::printf("  %s %lld\n", k.c_str(), static_cast<long long>(v));
+    if (longest_refused_run > 0) {
+      std::printf("longest run of refused frames of one robot: %lld\n", static_cast<long long>(longest_refused_run));
+    }
     for (const auto& r : robots) {
       std::printf("  %-24s answered %-6lld ok %-6lld lost %-5lld t err mean %.4f m max %.4f m, r err mean %.3f deg\n",
                   r["session"].get<std::string>().c_str(), r["answered"].get<long long>(), r["ok"].get<long long>(),
