@@ -30,7 +30,8 @@ WorkerPool::Admission WorkerPool::Submit(const std::string& key, std::function<v
       if (queued_ > own && ahead_ms > max_wait_ms) {
         if (key.empty()) return Admission::kOverloaded;
         int& refused = refused_in_a_row_[key];
-        if (refused < kMaxRefusedInARow || ahead_ms > 2 * max_wait_ms) {
+        const bool priority = refused >= kRefusalsBeforePriority && ahead_ms <= 2 * max_wait_ms;
+        if (!priority && refused < kMaxRefusedInARow) {
           ++refused;
           return Admission::kOverloaded;
         }

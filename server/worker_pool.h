@@ -36,12 +36,16 @@ class WorkerPool {
   // to other keys: a key that queues work only behind itself is not over
   // anyone's capacity. Only limited tasks (frames) feed the mean: a rare slow
   // administrative task would otherwise make the next frames look expensive.
-  // No key starves: one refused kMaxRefusedInARow times in a row is admitted
-  // while the estimate stays under twice the limit. Robots whose frames come
-  // when the queue is longest would otherwise lose most of them, and a robot
-  // that misses a long stretch of frames loses its track; the latency stays
-  // bounded.
-  static constexpr int kMaxRefusedInARow = 2;
+  // No key starves: one refused kRefusalsBeforePriority times in a row is
+  // admitted while the estimate stays under twice the limit, and one refused
+  // kMaxRefusedInARow times in a row is admitted whatever the estimate (only a
+  // full queue still refuses it). Robots whose frames come when the queue is
+  // longest would otherwise lose most of them, and a robot that misses a long
+  // stretch of frames loses its track: the tracker bridges a gap of 5 frames
+  // (the airlock run at stride 5: 8.8 mm mean error), not of 8 (478 mm), and a
+  // late answer is worth more to a robot than a lost track.
+  static constexpr int kRefusalsBeforePriority = 2;
+  static constexpr int kMaxRefusedInARow = 4;
   Admission Submit(const std::string& key, std::function<void()> task, double max_wait_ms = 0);
   // Tasks queued, not yet started.
   int Queued() const;

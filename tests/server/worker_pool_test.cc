@@ -114,7 +114,7 @@ TEST(WorkerPool, OverloadRefusesOnlyWhenOthersWorkIsAhead) {
   EXPECT_EQ(pool.Submit("c", [] {}), WorkerPool::Admission::kStopped);
 }
 
-TEST(WorkerPool, OverloadNeverRefusesAKeyMoreThanTwiceInARow) {
+TEST(WorkerPool, OverloadRefusesAKeyTwiceInARowUnderTwiceTheLimitFourTimesPastIt) {
   WorkerPool pool(1, 100);
   ASSERT_EQ(pool.Submit("warm", [] { std::this_thread::sleep_for(std::chrono::milliseconds(20)); }, 1000),
             WorkerPool::Admission::kQueued);
@@ -132,11 +132,14 @@ TEST(WorkerPool, OverloadNeverRefusesAKeyMoreThanTwiceInARow) {
   EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kOverloaded);
   EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kOverloaded);
   EXPECT_EQ(pool.Submit("d", [] {}, 1.2 * mean), WorkerPool::Admission::kQueued);
-  // Past twice the limit a starving key is still refused: latency stays bounded.
-  for (int i = 0; i < 5; ++i) {
-    EXPECT_EQ(pool.Submit("e", [] {}, 0.5 * mean), WorkerPool::Admission::kOverloaded) << "attempt " << i;
+  // Past twice the limit a starving key is refused four times in a row, then
+  // admitted: a gap of five frames is the most a robot's track has to bridge.
+  for (int i = 0; i < WorkerPool::kMaxRefusedInARow; ++i) {
+    EXPECT_EQ(pool.Submit("e", [] {}, 0.3 * mean), WorkerPool::Admission::kOverloaded) << "attempt " << i;
   }
-  EXPECT_EQ(pool.Queued(), 3);
+  EXPECT_EQ(pool.Submit("e", [] {}, 0.3 * mean), WorkerPool::Admission::kQueued);
+  EXPECT_EQ(pool.Submit("e2", [] {}, 0.3 * mean), WorkerPool::Admission::kOverloaded);  // others still are
+  EXPECT_EQ(pool.Queued(), 4);
   busy.Release();
   pool.Shutdown();
 }
