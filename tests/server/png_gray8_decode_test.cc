@@ -30,7 +30,7 @@ cv::Mat Scene(int w, int h, unsigned seed) {
   return m;
 }
 
-std::string EncodeWithLodepng(const cv::Mat& gray, LodePNGFilterStrategy filter) {
+std::string EncodeWithLodepng(const cv::Mat& gray, LodePNGFilterStrategy filter, bool stored = false) {
   LodePNGState state;
   lodepng_state_init(&state);
   state.info_raw.colortype = LCT_GREY;
@@ -39,6 +39,7 @@ std::string EncodeWithLodepng(const cv::Mat& gray, LodePNGFilterStrategy filter)
   state.info_png.color.bitdepth = 8;
   state.encoder.auto_convert = 0;
   state.encoder.filter_strategy = filter;
+  if (stored) state.encoder.zlibsettings.btype = 0;  // deflate's uncompressed blocks
   unsigned char* png = nullptr;
   size_t size = 0;
   const unsigned code = lodepng_encode(&png, &size, gray.data, gray.cols, gray.rows, &state);
@@ -145,6 +146,16 @@ TEST(DecodePngGray8, DamagedDataIsRefusedWithTheCause) {
     png[idat + 8 + idat_length / 2] ^= 0x55;
     StoreBe32(&png, idat + 8 + idat_length, Crc(png, idat + 4, idat_length + 4));
     cases.push_back({"bad zlib data", png, "does not inflate"});
+  }
+  {
+    // In deflate's uncompressed blocks a flipped byte leaves a valid stream:
+    // only the adler32 of the inflated data can tell.
+    std::string png = EncodeWithLodepng(Scene(64, 48, 5), LFS_ZERO, /*stored=*/true);
+    const size_t at = FirstIdat(png);
+    const uint32_t length = Be32At(png, at);
+    png[at + 8 + length / 2] ^= 0x55;
+    StoreBe32(&png, at + 8 + length, Crc(png, at + 4, length + 4));
+    cases.push_back({"bad adler32", png, "does not inflate"});
   }
   cases.push_back({"truncated", good.substr(0, idat + 8 + idat_length / 2), "runs past the end"});
   cases.push_back({"no IEND", good.substr(0, good.size() - 12), "no IEND chunk"});
