@@ -1,5 +1,6 @@
 #include "server/png_gray8_decode.h"
 
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -63,8 +64,9 @@ bool ChunksAreIntact(const unsigned char* p, size_t n, std::string* error) {
     const bool fuzzing = false;
 #endif
     if (!fuzzing && crc32_gzip_refl(0, p + at + 4, uint64_t{length} + 4) != stored) {
-      *error = "chunk '" + std::string(reinterpret_cast<const char*>(p + at + 4), 4) + "' at byte " +
-               std::to_string(at) + " has a bad CRC";
+      std::string name(reinterpret_cast<const char*>(p + at + 4), 4);
+      for (char& c : name) c = std::isalpha(static_cast<unsigned char>(c)) ? c : '?';  // damaged data stays printable
+      *error = "chunk '" + name + "' at byte " + std::to_string(at) + " has a bad CRC";
       return false;
     }
     if (std::memcmp(p + at + 4, "IEND", 4) == 0) return true;
