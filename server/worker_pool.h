@@ -42,7 +42,7 @@ class WorkerPool {
   // full queue still refuses it). Robots whose frames come when the queue is
   // longest would otherwise lose most of them, and a robot that misses a long
   // stretch of frames loses its track: the tracker bridges a gap of 5 frames
-  // (the airlock run at stride 5: 8.8 mm mean error), not of 8 (478 mm), and a
+  // (the airlock run at stride 5: 8.8 mm mean error), not of 8 (104 mm), and a
   // late answer is worth more to a robot than a lost track.
   static constexpr int kRefusalsBeforePriority = 2;
   static constexpr int kMaxRefusedInARow = 4;
