@@ -11,7 +11,7 @@ foreach(src ${benches})
 endforeach()
 # The server's frame decoding: needs the server library (built with the server).
 if(TARGET ulysse_server)
-  target_link_libraries(bench_image_decode PRIVATE ulysse_server)
+  target_link_libraries(bench_image_decode PRIVATE ulysse_server ulysse_sequence_messages)
 else()
   set_target_properties(bench_image_decode PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()

@@ -15,8 +15,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -25,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bench/frame_bench_flags.h"
+#include "client/cli/sequence_messages.h"
 #include "core/base/error.h"
 #include "core/io/sequence.h"
 #include "server/image_decode.h"
@@ -42,12 +41,6 @@ struct Frames {
 };
 Frames* g_frames_data = nullptr;
 
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot read");
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 void LoadFrames() {
   std::filesystem::path dir = g_sequence;
   std::filesystem::path temp;
@@ -61,26 +54,21 @@ void LoadFrames() {
     sim::GenerateRun(site, run, temp);
     dir = temp;
   }
+  // The images exactly as `ulysse replay` sends them (file bytes, raw GRAY8).
+  const Sequence seq = LoadSequence(dir);
   auto frames = std::make_unique<Frames>();
+  frames->png = cli::LoadFrameImages(seq, cli::FrameImageMode::kEncoded);
+  frames->raw = cli::LoadFrameImages(seq, cli::FrameImageMode::kRawGray8);
   size_t png_bytes = 0;
-  for (const FrameRef& ref : LoadSequence(dir).frames) {
-    v1::Image png;
-    png.set_encoded(ReadFile(ref.path));
-    png_bytes += png.encoded().size();
-    const cv::Mat gray = cv::imread(ref.path.string(), cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw Error(ref.path.string() + ": not an image");
+  for (size_t i = 0; i < frames->raw.size(); ++i) {
+    png_bytes += frames->png[i].encoded().size();
+    const v1::RawImage& raw = frames->raw[i].raw();
+    const cv::Mat gray(raw.height(), raw.width(), CV_8UC1, const_cast<char*>(raw.data().data()));
     std::vector<unsigned char> jpeg_bytes;
     cv::imencode(".jpg", gray, jpeg_bytes, {cv::IMWRITE_JPEG_QUALITY, 95});
     v1::Image jpeg;
     jpeg.set_encoded(std::string(jpeg_bytes.begin(), jpeg_bytes.end()));
-    v1::Image raw;
-    raw.mutable_raw()->set_format(v1::PIXEL_FORMAT_GRAY8);
-    raw.mutable_raw()->set_width(gray.cols);
-    raw.mutable_raw()->set_height(gray.rows);
-    raw.mutable_raw()->set_data(std::string(reinterpret_cast<const char*>(gray.data), gray.total()));
-    frames->png.push_back(std::move(png));
     frames->jpeg.push_back(std::move(jpeg));
-    frames->raw.push_back(std::move(raw));
   }
   if (!temp.empty()) std::filesystem::remove_all(temp);
   if (frames->png.empty()) throw Error(dir.string() + ": no frames");
