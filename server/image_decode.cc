@@ -3,15 +3,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "server/big_endian.h"
 #include "server/png_gray8_decode.h"
 
 namespace ulysse::server {
 namespace {
-
-uint32_t Be32(const unsigned char* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
-}
-uint16_t Be16(const unsigned char* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
 
 bool Fail(std::string* error, const std::string& message) {
   if (error) *error = message;

@@ -9,12 +9,10 @@
 #include <isa-l/igzip_lib.h>
 #include <lodepng.h>
 
+#include "server/big_endian.h"
+
 namespace ulysse::server {
 namespace {
-
-uint32_t Be32(const unsigned char* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
-}
 
 // What the inflate callback needs to know: lodepng does not pass the size it expects.
 struct InflateTarget {
