@@ -6,9 +6,11 @@
 //   <n lines>        then n lines "i j"                  (point indices)
 //   <n faces>        then n lines "k l1 ... lk"          (faces from line indices)
 //   <n faces>        then n lines "k p1 ... pk"          (faces from point indices)
-//   <n cylinders>    then n lines "p1 p2 radius"         (optional at end of file)
-//   <n circles>      then n lines "radius pc p1 p2"      (optional at end of file)
+//   <n cylinders>    then n lines "p1 p2 radius"
+//   <n circles>      then n lines "radius pc p1 p2"
 //
+// A file may end between two sections: the absent ones are empty (newer ViSP
+// files stop right after their load(...) lines; older ones after the faces).
 // '#' starts a comment anywhere; "key=value" tokens (name=..., useLod=...,
 // minLineLengthThreshold=..., ...) after a record are accepted and ignored.
 // Every record is on one line. Point indices are local to their file. An
@@ -152,7 +154,9 @@ class CaoParser {
     ParseHeader();
     while (!AtEnd() && StartsWithLoad(Peek().text)) out.includes.push_back(ParseLoad(Take()));
 
-    const long long num_points = ReadCount("points");
+    // Newer ViSP files may stop anywhere between sections (after their
+    // load(...) lines, say): a section that is absent is empty.
+    const long long num_points = ReadCountOrEnd("points");
     if (num_points == 0 && out.includes.empty()) {
       throw ErrorAt(file_, current_line_, "no points defined (and no load(...) includes)");
     }
@@ -172,7 +176,7 @@ class CaoParser {
     }
     const int np = static_cast<int>(num_points);
 
-    const long long num_lines = ReadCount("lines");
+    const long long num_lines = ReadCountOrEnd("lines");
     for (long long k = 0; k < num_lines; ++k) {
       const std::string what = "line " + Of(k, num_lines);
       const TextLine& l = TakeOrEof(what);
@@ -185,7 +189,7 @@ class CaoParser {
       out.lines.push_back({a, b, l.number});
     }
 
-    const long long num_line_faces = ReadCount("faces from lines");
+    const long long num_line_faces = ReadCountOrEnd("faces from lines");
     for (long long k = 0; k < num_line_faces; ++k) {
       const std::string what = "face " + Of(k, num_line_faces) + " (from lines)";
       const TextLine& l = TakeOrEof(what);
@@ -195,7 +199,7 @@ class CaoParser {
       out.faces.push_back({ChainLines(out.lines, ids, l.number, what), l.number, what});
     }
 
-    const long long num_point_faces = ReadCount("faces from points");
+    const long long num_point_faces = ReadCountOrEnd("faces from points");
     for (long long k = 0; k < num_point_faces; ++k) {
       const std::string what = "face " + Of(k, num_point_faces) + " (from points)";
       const TextLine& l = TakeOrEof(what);
@@ -203,9 +207,7 @@ class CaoParser {
       out.faces.push_back({IndexList(tok, np, "point", l.number, what), l.number, what});
     }
 
-    // Old files stop after the faces; ViSP accepts that, so do we.
-    if (AtEnd()) return out;
-    const long long num_cylinders = ReadCount("cylinders");
+    const long long num_cylinders = ReadCountOrEnd("cylinders");
     for (long long k = 0; k < num_cylinders; ++k) {
       const std::string what = "cylinder " + Of(k, num_cylinders);
       const TextLine& l = TakeOrEof(what);
@@ -223,8 +225,7 @@ class CaoParser {
       out.warnings.push_back(w.str());
     }
 
-    if (AtEnd()) return out;
-    const long long num_circles = ReadCount("circles");
+    const long long num_circles = ReadCountOrEnd("circles");
     for (long long k = 0; k < num_circles; ++k) {
       const std::string what = "circle " + Of(k, num_circles);
       const TextLine& l = TakeOrEof(what);
@@ -282,6 +283,9 @@ class CaoParser {
     std::transform(head.begin(), head.end(), head.begin(), [](unsigned char c) { return std::tolower(c); });
     return head == "load";
   }
+
+  // A section count, or 0 when the file ends before it.
+  long long ReadCountOrEnd(const std::string& what) { return AtEnd() ? 0 : ReadCount(what); }
 
   long long ReadCount(const std::string& what) {
     const TextLine& l = TakeOrEof("the number of " + what);

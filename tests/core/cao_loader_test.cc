@@ -159,6 +159,22 @@ TEST(CaoLoader, SameFileIncludedTwiceIsNotACycle) {
   ExpectNear(m.vertices[3], Vector3(1, 0, 2));
 }
 
+TEST(CaoLoader, FileMayEndRightAfterItsLoadLinesOrBetweenSections) {
+  // Newer ViSP writes an assembly file as its load(...) lines only.
+  const std::map<std::string, std::string> files = {
+      {"m.cao", "V1\nload(\"p.cao\")\nload(\"q.cao\", t=[0; 0; 2])\n"},
+      {"p.cao", "V1\n2\n0 0 0\n1 0 0\n1\n0 1\n"},          // ends after its lines
+      {"q.cao", "V1\n3\n0 0 0\n1 0 0\n0 1 0\n0\n0\n1\n3 0 1 2\n"},  // after its faces
+  };
+  const SiteModel m = LoadCaoFromFiles(files, "m.cao");
+  ASSERT_EQ(m.vertices.size(), 5u);
+  EXPECT_EQ(m.faces.size(), 1u);
+  EXPECT_EQ(m.edges.size(), 4u);  // p's free line and q's triangle
+  ExpectNear(m.vertices[4], Vector3(0, 1, 2));
+  // Without includes a file still needs points.
+  EXPECT_THROW(LoadCaoFromFiles({{"e.cao", "V1\n# nothing\n"}}, "e.cao"), Error);
+}
+
 TEST(SiteModelLoader, DispatchesByExtension) {
   EXPECT_EQ(LoadSiteModel(Fixture("box.cao")).faces.size(), 6u);
   try {
@@ -220,8 +236,9 @@ TEST_F(CaoFiles, TruncatedPoints) {
 }
 
 TEST_F(CaoFiles, MissingCount) {
-  EXPECT_THAT(ErrorOf("V1\n1\n0 0 0\n# no more\n"),
-              HasSubstr("bad.cao:4: unexpected end of file, expected the number of lines"));
+  EXPECT_THAT(ErrorOf("V1\n1\n0 0 0\n1\n# no more\n"),
+              HasSubstr("bad.cao:5: unexpected end of file, expected line 0 of 1"));
+  EXPECT_THAT(ErrorOf("V1\n1\n0 0 0\nlines\n"), HasSubstr("bad.cao:4: expected the number of lines, got 'lines'"));
   EXPECT_THAT(ErrorOf("V1\nmany\n"), HasSubstr("bad.cao:2: expected the number of points, got 'many'"));
   EXPECT_THAT(ErrorOf("V1\n-2\n"), HasSubstr("bad.cao:2: the number of points must be in [0, 1e8], got -2"));
 }
