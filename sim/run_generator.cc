@@ -54,8 +54,46 @@ std::string RunSummary::Brief() const {
   return s.str();
 }
 
-std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double scale, double noise_m,
-                                     double noise_deg, const Rigid3& odom_from_base0, std::uint64_t seed) {
+std::vector<int> KidnappedPositions(int frames, const std::vector<Kidnap>& kidnaps) {
+  std::vector<int> position(std::max(0, frames));
+  for (int k = 0; k < frames; ++k) position[k] = k;
+  int previous = 0;
+  for (const Kidnap& kidnap : kidnaps) {
+    Check(kidnap.after_frame >= 1 && kidnap.after_frame < frames,
+          "--kidnap K:M needs 1 <= K < frames (" + std::to_string(frames) + "), got K = " +
+              std::to_string(kidnap.after_frame));
+    Check(kidnap.after_frame > previous, "--kidnap: give the kidnaps in increasing K");
+    Check(kidnap.to_position >= 1 && kidnap.to_position <= 100000,
+          "--kidnap K:M needs 1 <= M <= 100000, got M = " + std::to_string(kidnap.to_position));
+    previous = kidnap.after_frame;
+    for (int k = kidnap.after_frame; k < frames; ++k) {
+      position[k] = kidnap.to_position - 1 + (k - kidnap.after_frame);
+    }
+  }
+  return position;
+}
+
+std::vector<FloorPose> DrivenPath(const std::vector<FloorPose>& positions, const std::vector<int>& position) {
+  std::vector<FloorPose> driven;
+  if (position.empty()) return driven;
+  Rigid3 pose = WorldFromBase(positions[position[0]]);
+  driven.push_back(positions[position[0]]);
+  for (size_t k = 1; k < position.size(); ++k) {
+    // A carry is not driven: its frame's step is the one the robot would
+    // have driven, from where it was.
+    const int from = position[k] == position[k - 1] + 1 ? position[k - 1] : static_cast<int>(k) - 1;
+    const int to = position[k] == position[k - 1] + 1 ? position[k] : static_cast<int>(k);
+    pose = pose * (WorldFromBase(positions[from]).Inverse() * WorldFromBase(positions[to]));
+    const Matrix3 R = pose.RotationMatrix();
+    // WorldFromBase turns about +y by -heading: heading = -atan2(R(0,2), R(0,0)).
+    driven.push_back({pose.translation.x(), pose.translation.z(), -Rad2Deg(std::atan2(R(0, 2), R(0, 0)))});
+  }
+  return driven;
+}
+
+std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double scale, double yaw_scale,
+                                     double noise_m, double noise_deg, const Rigid3& odom_from_base0,
+                                     std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ULL + 0x0d0);
   std::normal_distribution<double> unit(0.0, 1.0);
   std::vector<Rigid3> out;
@@ -65,7 +103,7 @@ std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double
     const Rigid3 delta = WorldFromBase(truth[k - 1]).Inverse() * WorldFromBase(truth[k]);
     const Matrix3 R = delta.RotationMatrix();
     const double yaw = std::atan2(R(0, 2), R(0, 0));  // about +y
-    const double odo_yaw = scale * yaw + Deg2Rad(noise_deg) * unit(rng);
+    const double odo_yaw = yaw_scale * yaw + Deg2Rad(noise_deg) * unit(rng);
     const Vector3 odo_t(scale * delta.translation.x() + noise_m * unit(rng), 0,
                         scale * delta.translation.z() + noise_m * unit(rng));
     out.push_back(out.back() * Rigid3(AxisAngle(Vector3::UnitY(), odo_yaw), odo_t));
@@ -109,8 +147,16 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   summary.clutter_boxes = AddClutter(&scene, site.clutter, options.clutter_density, options.seed);
   summary.scene_faces = static_cast<int>(scene.faces.size());
 
+  if (options.odometry_yaw_scale) {
+    Check(*options.odometry_yaw_scale > 0 && std::isfinite(*options.odometry_yaw_scale),
+          "--odometry-yaw-scale must be > 0");
+  }
   const double step = options.step_m > 0 ? options.step_m : site.step_m;
-  const std::vector<FloorPose> path = SamplePath(site.waypoints, options.frames, step);
+  // The odometry follows `path`; the camera is where the kidnaps put it.
+  const std::vector<int> position = KidnappedPositions(options.frames, options.kidnaps);
+  const int positions = 1 + std::max(options.frames - 1, *std::max_element(position.begin(), position.end()));
+  const std::vector<FloorPose> all_positions = SamplePath(site.waypoints, positions, step);
+  const std::vector<FloorPose> path(all_positions.begin(), all_positions.begin() + options.frames);
   summary.frames = options.frames;
 
   // Dropped frames: an exact count, never the first (init.yaml refers to it).
@@ -138,7 +184,7 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   for (int k = 0; k < options.frames; ++k) {
     const double stamp = k * site.frame_period_s;
     if (dropped.count(k)) continue;
-    const Rigid3 world_from_cam = WorldFromCam(path[k], mount);
+    const Rigid3 world_from_cam = WorldFromCam(all_positions[position[k]], mount);
     const Rigid3 cam_from_world = world_from_cam.Inverse();
     const auto t0 = std::chrono::steady_clock::now();
     const RenderBuffers buffers = renderer.RenderWithBuffers(cam_from_world, k);
@@ -174,8 +220,8 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const FloorPose odom_start{5 * u(rng), 5 * u(rng), 180 * u(rng)};
   const std::vector<Rigid3> odom_base = SimulateOdometry(
-      path, options.odometry_scale, options.odometry_noise_m, options.odometry_noise_deg,
-      WorldFromBase(odom_start), options.seed);
+      DrivenPath(all_positions, position), options.odometry_scale, options.odometry_yaw_scale.value_or(options.odometry_scale),
+      options.odometry_noise_m, options.odometry_noise_deg, WorldFromBase(odom_start), options.seed);
   const Rigid3 base_from_cam = BaseFromCam(mount);
   for (int k = 0; k < options.frames; ++k) {
     odometry.push_back(StampedPose{k * site.frame_period_s, odom_base[k] * base_from_cam});
@@ -193,7 +239,9 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   manifest << "# Synthetic run of site '" << site.name << "' (ulysse simulate, seed " << options.seed
            << "); options in simulation.yaml.\n"
            << "camera: camera.yaml\nmodel: model.cao\nframes: frames.txt\ngroundtruth: groundtruth.txt\n"
-           << "odometry: odometry.txt\nmotion: planar\nup: [0, 1, 0]\n";
+           << "odometry: odometry.txt\nmotion: planar\nup: [0, 1, 0]\n"
+           << "robot_from_cam: " << PoseList(base_from_cam) << "  # the camera mount: height "
+           << Num(mount.height_m) << " m, tilt " << Num(mount.tilt_deg) << " deg\n";
   if (has_init) manifest << "initial_correspondences: init.yaml\n";
   if (options.write_initial_pose || !has_init) {
     manifest << "initial_pose: " << PoseList(groundtruth.front().pose) << "  # world_from_cam, true\n";
@@ -206,6 +254,7 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
        << "site: " << site.name << "\nsite_directory: " << site.directory.string() << "\n"
        << "seed: " << options.seed << "\nframes: " << options.frames << "\nstep_m: " << Num(step)
        << "\nframe_period_s: " << Num(site.frame_period_s) << "\nodometry_scale: " << Num(options.odometry_scale)
+       << "\nodometry_yaw_scale: " << Num(options.odometry_yaw_scale.value_or(options.odometry_scale))
        << "\nodometry_noise_m: " << Num(options.odometry_noise_m)
        << "\nodometry_noise_deg: " << Num(options.odometry_noise_deg)
        << "\ndrop_fraction: " << Num(options.drop_fraction) << "\ndropped_frames: [";
@@ -213,6 +262,11 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   for (int k : dropped) {
     meta << (first ? "" : ", ") << k + 1;
     first = false;
+  }
+  meta << "]\nkidnaps: [";
+  for (size_t i = 0; i < options.kidnaps.size(); ++i) {
+    meta << (i ? ", " : "") << "{after_frame: " << options.kidnaps[i].after_frame
+         << ", to_position: " << options.kidnaps[i].to_position << "}";
   }
   meta << "]\nclutter_density: " << Num(options.clutter_density) << "\nclutter_boxes: " << summary.clutter_boxes
        << "\nnoise_sigma: " << Num(render.noise_sigma) << "\nblur_sigma_px: " << Num(render.blur_sigma_px)

@@ -15,10 +15,20 @@
 
 namespace ulysse::sim {
 
+// A robot carried elsewhere unseen: after frame `after_frame` (1-based) it is
+// at path position `to_position` (1-based: the pose frame `to_position` would
+// have had), and drives on from there, while the odometry carries on as if
+// nothing happened.
+struct Kidnap {
+  int after_frame = 0;
+  int to_position = 0;
+};
+
 struct RunOptions {
   int frames = 30;                  // poses on the path (the paper's experiment had 5)
   double step_m = 0;                // metres per frame; 0 = the site's
   double odometry_scale = 0.75;     // odometry relative motion = scale * true (translation and yaw)
+  std::optional<double> odometry_yaw_scale;  // the yaw's own scale (unset: odometry_scale)
   double odometry_noise_m = 0.005;  // per step, std-dev on each floor axis
   double odometry_noise_deg = 0.1;  // per step, std-dev of the yaw
   double drop_fraction = 0;         // of frames after the first left out of frames.txt
@@ -34,6 +44,7 @@ struct RunOptions {
   int initial_correspondences = 8;  // wanted in init.yaml
   double initial_noise_px = 0.5;
   bool write_initial_pose = true;   // also write initial_pose (the true first pose)
+  std::vector<Kidnap> kidnaps;      // in increasing after_frame
 };
 
 struct RunSummary {
@@ -61,7 +72,18 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const std::f
 
 // The odometry of a true base trajectory: relative motions scaled and noised,
 // integrated from `odom_from_base0`. Exposed for tests.
-std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double scale, double noise_m,
-                                     double noise_deg, const Rigid3& odom_from_base0, std::uint64_t seed);
+std::vector<Rigid3> SimulateOdometry(const std::vector<FloorPose>& truth, double scale, double yaw_scale,
+                                     double noise_m, double noise_deg, const Rigid3& odom_from_base0,
+                                     std::uint64_t seed);
+
+// The poses the robot's own driving visits, frame by frame: the positions
+// under the kidnaps, except that a carry is replaced by the step the robot
+// would have driven (the odometry does not see it). Exposed for tests.
+std::vector<FloorPose> DrivenPath(const std::vector<FloorPose>& positions, const std::vector<int>& position);
+
+// Path position (0-based index into the sampled path) of each of `frames`
+// frames under the kidnaps; identity without them. Throws ulysse::Error on
+// kidnaps out of order or out of range.
+std::vector<int> KidnappedPositions(int frames, const std::vector<Kidnap>& kidnaps);
 
 }  // namespace ulysse::sim

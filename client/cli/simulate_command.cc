@@ -28,6 +28,7 @@ struct Options {
   std::optional<double> noise, blur, light, camera_height, tilt;
   std::vector<double> distortion;
   std::vector<double> odometry_noise;
+  std::vector<std::string> kidnaps;
   bool quiet = false;
 };
 
@@ -72,6 +73,22 @@ int RunSimulate(Options o) {
     o.run.odometry_noise_m = o.odometry_noise[0];
     o.run.odometry_noise_deg = o.odometry_noise[1];
   }
+  for (const std::string& k : o.kidnaps) {
+    const size_t colon = k.find(':');
+    int after = 0, to = 0;
+    size_t used_a = 0, used_b = 0;
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument("no colon");
+      after = std::stoi(k.substr(0, colon), &used_a);
+      to = std::stoi(k.substr(colon + 1), &used_b);
+    } catch (const std::exception&) {
+      used_a = 0;
+    }
+    if (colon == std::string::npos || used_a != colon || used_b != k.size() - colon - 1 || used_b == 0) {
+      throw ulysse::Error("--kidnap must be K:M (after frame K the robot is at path position M), got '" + k + "'");
+    }
+    o.run.kidnaps.push_back({after, to});
+  }
   const ulysse::sim::Site site = ulysse::sim::LoadSite(ulysse::sim::FindSite(o.site, SiteRoots(o)));
   const ulysse::sim::RunSummary summary = ulysse::sim::GenerateRun(site, o.run, o.out);
   if (!o.quiet) std::printf("simulate %s -> %s: %s\n", site.name.c_str(), o.out.c_str(), summary.Brief().c_str());
@@ -88,6 +105,13 @@ const bool kRegistered = ulysse::cli::RegisterCommand([](CLI::App& app) {
   sub->add_option("--step", o->run.step_m, "Metres per frame (0: the site's)")->check(CLI::NonNegativeNumber);
   sub->add_option("--odometry-scale", o->run.odometry_scale, "Odometry relative motion / true motion")
       ->capture_default_str()->check(ulysse::cli::Positive());
+  sub->add_option("--odometry-yaw-scale", o->run.odometry_yaw_scale,
+                  "Odometry heading change / true heading change (default: --odometry-scale)")
+      ->check(ulysse::cli::Positive());
+  sub->add_option("--kidnap", o->kidnaps,
+                  "K:M: after frame K the robot is carried unseen to path position M (1-based) and drives "
+                  "on from there, while the odometry goes on as if not; repeatable, K increasing")
+      ->take_all();
   sub->add_option("--odometry-noise", o->odometry_noise, "Per-step odometry noise: metres degrees (default 0.005 0.1)")
       ->expected(2);
   sub->add_option("--seed", o->run.seed, "Seed of everything random")->capture_default_str();

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 const std::set<std::string>& KnownKeys() {
   static const std::set<std::string> keys = {
       "camera", "model", "frames", "groundtruth", "odometry",
-      "motion", "up", "initial_pose", "initial_correspondences"};
+      "motion", "up", "initial_pose", "initial_correspondences", "robot_from_cam"};
   return keys;
 }
 
@@ -120,8 +120,9 @@ Sequence LoadSequence(const fs::path& directory_or_manifest) {
   const YAML::Node init = root["initial_correspondences"];
   const bool has_pose = pose.IsDefined() && !pose.IsNull();
   const bool has_init = init.IsDefined() && !init.IsNull();
-  if (!has_pose && !has_init) {
-    throw io::ErrorAtNode(file, root, "missing key 'initial_pose' or 'initial_correspondences'");
+  // Neither is needed: global localization finds the first pose alone.
+  if (const YAML::Node n = root["robot_from_cam"]; n.IsDefined() && !n.IsNull()) {
+    s.robot_from_cam = ReadPose(file, n, "robot_from_cam");
   }
   if (has_pose) s.initial_world_from_cam = ReadPose(file, pose, "initial_pose");
   if (has_init) {

@@ -42,6 +42,10 @@ struct Sequence {
   MotionModel motion = MotionModel::kPlanar;
   Vector3 up = Vector3::UnitY();
   std::optional<Rigid3> initial_world_from_cam;
+  // The camera's mount: its pose in the robot's base frame (origin on the
+  // floor, +y up, the base's heading 0 along -z). Planar global localization
+  // takes the camera's height and tilt from it.
+  std::optional<Rigid3> robot_from_cam;
   std::vector<Correspondence> initial_correspondences;
   std::vector<std::string> warnings;  // "file:line: ..." for what was read but ignored
 };

@@ -219,13 +219,18 @@ def airlock(root):
 # A straight corridor x in [-1.2, 1.2], 2.6 m high, from z = 2 to z = -16:
 # pillars every 4 m on both sides, recessed doors (door leaf and transom up to
 # the ceiling) between them, an end wall with a door.
-def corridor(root):
+CORRIDOR = dict(H=2.6, W=1.2, z_far=-16.0, z_near=2.0,
+                pillars=[0.0, -4.0, -8.0, -12.0],        # pillar centres (both sides), 0.3 m wide
+                doors={-1: [-2.0, -10.0], 1: [-6.0, -13.5]})  # door centres per side, 1.0 m wide
+
+
+def corridor(root, p=CORRIDOR):
     parts = os.path.join(root, 'parts')
     os.makedirs(parts, exist_ok=True)
-    H, W = 2.6, 1.2
-    z_far, z_near = -16.0, 2.0
-    pillars = [0.0, -4.0, -8.0, -12.0]   # pillar centres (both sides), 0.3 m wide
-    doors = {-1: [-2.0, -10.0], 1: [-6.0, -13.5]}  # door centres per side, 1.0 m wide
+    H, W = p['H'], p['W']
+    z_far, z_near = p['z_far'], p['z_near']
+    pillars = p['pillars']
+    doors = p['doors']
     wall = Part('corridor: wall sections, pillars, door recesses, end wall')
     pil = wall  # pillars share their wall-side points with the wall sections
     for side in (-1, 1):
@@ -291,6 +296,189 @@ def corridor(root):
                   ['model.cao', 'parts/floor_ceiling.cao', 'parts/fittings.cao'])
 
 
+# ------------------------------------------------------------------- room ---
+# A generic room for the evaluation sites of bench/eval_sites.py (halls and
+# airlock-like rooms this project was not tuned on): walls x in [-X, X],
+# z in [0, Z], an optional door surround in the back wall (z = 0) with an open
+# door, square columns, machines and cabinets (each in the model or not),
+# recessed windows in the side walls; floor, ceiling, pipes and signs are
+# scene only. Every key of `p` is documented at ROOM_KEYS.
+ROOM_KEYS = """X, Z, H: half width, depth, height (m)
+door: None or dict(half=opening half width, jamb=jamb width, depth=wall depth,
+      lintel=opening height, open_deg=door swing)
+columns: [(x, z, side)]  square columns, floor to ceiling, in the model
+boxes: [(cx, cy, cz, sx, sy, sz, yaw_deg, in_model)]  machines and cabinets
+windows: [(side -1/1, z_centre, width, sill, top)]  recessed 0.2 m, in the model
+pipes: [((x, y, z), (x, y, z), radius)]  scene only
+signs: [((x0, y0, z0), (x1, y1, z1))]  thin boxes on walls, scene only"""
+
+
+def room(root, p):
+    parts = os.path.join(root, 'parts')
+    os.makedirs(parts, exist_ok=True)
+    X, Z, H = p['X'], p['Z'], p['H']
+    model = Part('room: walls, door surround, columns, windows, modelled machines and cabinets')
+    door = p.get('door')
+    if door:
+        a, j, d, top = door['half'], door['jamb'], door['depth'], door['lintel']
+        model.face([(-X, 0, 0), (-a - j, 0, 0), (-a - j, H, 0), (-X, H, 0)], (0, 0, 1))
+        model.face([(a + j, 0, 0), (X, 0, 0), (X, H, 0), (a + j, H, 0)], (0, 0, 1))
+        model.aabb((-a - j, 0, -d), (-a, top, 0.15))
+        model.aabb((a, 0, -d), (a + j, top, 0.15))
+        model.aabb((-a - j - 0.1, top, -d), (a + j + 0.1, H, 0.2))
+        ang = math.radians(door['open_deg'])
+        dx, dz = -math.cos(ang), math.sin(ang)
+        nx, nz = math.sin(ang), math.cos(ang)
+        cx = a + a * dx + 0.1 * nx
+        cz = 0.15 + a * dz + 0.1 * nz
+        model.box((cx, (top - 0.05) / 2, cz), (2 * a, top - 0.05, 0.2), yaw_deg=door['open_deg'])
+    else:
+        model.face([(-X, 0, 0), (X, 0, 0), (X, H, 0), (-X, H, 0)], (0, 0, 1))
+    model.face([(X, 0, Z), (-X, 0, Z), (-X, H, Z), (X, H, Z)], (0, 0, -1))
+    for side in (-1, 1):
+        x = side * X
+        inward = (-side, 0, 0)
+        breaks = sorted((zc - w / 2, zc + w / 2, sill, top) for s_, zc, w, sill, top in p.get('windows', [])
+                        if s_ == side)
+        z = 0.0
+        for lo, hi, sill, top in breaks:
+            model.face([(x, 0, z), (x, 0, lo), (x, H, lo), (x, H, z)], inward)
+            model.face([(x, 0, lo), (x, 0, hi), (x, sill, hi), (x, sill, lo)], inward)
+            model.face([(x, top, lo), (x, top, hi), (x, H, hi), (x, H, lo)], inward)
+            xr = x + side * 0.2  # the recess
+            model.face([(x, sill, lo), (xr, sill, lo), (xr, top, lo), (x, top, lo)], (0, 0, 1))
+            model.face([(x, sill, hi), (x, top, hi), (xr, top, hi), (xr, sill, hi)], (0, 0, -1))
+            model.face([(x, sill, lo), (x, sill, hi), (xr, sill, hi), (xr, sill, lo)], (0, 1, 0))
+            model.face([(x, top, lo), (xr, top, lo), (xr, top, hi), (x, top, hi)], (0, -1, 0))
+            model.face([(xr, sill, lo), (xr, sill, hi), (xr, top, hi), (xr, top, lo)], inward)
+            z = hi
+        model.face([(x, 0, z), (x, 0, Z), (x, H, Z), (x, H, z)], inward)
+    for x, z, side in p.get('columns', []):
+        model.aabb((x - side / 2, 0, z - side / 2), (x + side / 2, H, z + side / 2), skip=('top', 'bottom'))
+    scene_only = Part('room: unmodelled machines and cabinets, pipes, signs (scene only)')
+    for cx, cy, cz, sx, sy, sz, yaw, in_model in p.get('boxes', []):
+        (model if in_model else scene_only).box((cx, cy, cz), (sx, sy, sz), yaw, skip=('bottom',))
+    for a_, b_, r in p.get('pipes', []):
+        scene_only.prism(a_, b_, r)
+    for lo, hi in p.get('signs', []):
+        scene_only.aabb(lo, hi)
+    model.write(os.path.join(parts, 'structure.cao'))
+    scene_only.write(os.path.join(parts, 'extras.cao'))
+    shell = Part('room: floor and ceiling (scene only)')
+    shell.face([(-X - 1, 0, -3), (-X - 1, 0, Z), (X + 1, 0, Z), (X + 1, 0, -3)], (0, 1, 0))
+    shell.face([(-X - 1, H, -3), (X + 1, H, -3), (X + 1, H, Z), (-X - 1, H, Z)], (0, -1, 0))
+    # Behind the door: a chamber, so that the opening shows walls, not the void.
+    shell.face([(-X, 0, -3), (X, 0, -3), (X, H, -3), (-X, H, -3)], (0, 0, 1))
+    shell.write(os.path.join(parts, 'floor_ceiling.cao'))
+    includes_only(os.path.join(root, 'model.cao'), 'room: the partial CAD model given to the tracker',
+                  ['parts/structure.cao'])
+    includes_only(os.path.join(root, 'scene.cao'), 'room: everything rendered',
+                  ['model.cao', 'parts/floor_ceiling.cao', 'parts/extras.cao'])
+
+
+# -------------------------------------------------------------- warehouse ---
+# A storage aisle: x in [-W, W] is free floor; on each side a row of identical
+# cabinets (0.9 m wide, 2 m high, 0.6 m deep, two doors each) in groups of
+# three between pillars, every 3.1 m along -z. The repetition is the point: a
+# match set shifted by one cabinet (0.9 m) or one group (3.1 m) fits the image
+# almost as well as the true one, so only the odometry tells them apart.
+# The model lacks the floor, the ceiling, the boxes on the cabinets, the door
+# labels (printed lines inside the door faces), the floor stripes, the lights
+# and the pallets.
+WAREHOUSE = dict(W=1.5, H=3.2, cab_w=0.9, cab_h=2.0, cab_d=0.6, per_group=3, pillar=0.4, groups=3,
+                 z0=0.0)
+
+
+def warehouse_layout(W, cab_w, per_group, pillar, groups, z0, **_):
+    """Along -z from z0: [pillar, cabinets x per_group] x groups, pillar; returns
+    (cabinet z-ranges, pillar z-ranges, far end z)."""
+    cabinets, pillars = [], []
+    z = z0
+    for _g in range(groups):
+        pillars.append((z - pillar, z))
+        z -= pillar
+        for _c in range(per_group):
+            cabinets.append((z - cab_w, z))
+            z -= cab_w
+    pillars.append((z - pillar, z))
+    z -= pillar
+    return cabinets, pillars, z
+
+
+def warehouse(root, p=WAREHOUSE, lacks_cabinet=(1, 4)):
+    """`lacks_cabinet`: (side index 0/1, cabinet index) of one cabinet the model
+    does not have (it was replaced by another make after the CAD was drawn)."""
+    parts = os.path.join(root, 'parts')
+    os.makedirs(parts, exist_ok=True)
+    W, H = p['W'], p['H']
+    cw, ch, cd = p['cab_w'], p['cab_h'], p['cab_d']
+    cabinets, pillars, z_far = warehouse_layout(**p)
+    z_near = p['z0'] + 2.0
+    model = Part('warehouse: cabinet rows, pillars, end walls (the partial CAD model)')
+    missing = Part('warehouse: the cabinet the model lacks (scene only)')
+    for side_i, side in enumerate((-1, 1)):
+        front = side * W
+        back = side * (W + cd)
+        lo_x, hi_x = min(front, back), max(front, back)
+        for k, (za, zb) in enumerate(cabinets):
+            part = missing if (side_i, k) == tuple(lacks_cabinet) else model
+            facing = 'left' if side > 0 else 'right'   # the face towards the aisle
+            part.aabb((lo_x, 0, za), (hi_x, ch, zb), skip=tuple({'left', 'right'} - {facing}) + ('bottom',))
+            # Two doors, 1.5 cm proud of the front, a 2 cm gap between them.
+            t = 0.015
+            dx0, dx1 = (front - t, front) if side > 0 else (front, front + t)
+            gap, margin = 0.01, 0.02
+            zm = 0.5 * (za + zb)
+            part.aabb((dx0, 0.1, za + margin), (dx1, ch - margin, zm - gap),
+                      skip=('left' if side < 0 else 'right',))
+            part.aabb((dx0, 0.1, zm + gap), (dx1, ch - margin, zb - margin),
+                      skip=('left' if side < 0 else 'right',))
+        for za, zb in pillars:
+            px0, px1 = (front - 0.05, back) if side > 0 else (back, front + 0.05)
+            model.aabb((min(px0, px1), 0, za), (max(px0, px1), H, zb), skip=('top', 'bottom'))
+    # End walls across the aisle, with a dock door opening in the far one.
+    model.face([(-W, 0, z_far), (-0.8, 0, z_far), (-0.8, H, z_far), (-W, H, z_far)], (0, 0, 1))
+    model.face([(0.8, 0, z_far), (W, 0, z_far), (W, H, z_far), (0.8, H, z_far)], (0, 0, 1))
+    model.face([(-0.8, 2.4, z_far), (0.8, 2.4, z_far), (0.8, H, z_far), (-0.8, H, z_far)], (0, 0, 1))
+    model.write(os.path.join(parts, 'cabinets.cao'))
+    missing.write(os.path.join(parts, 'unmodelled_cabinet.cao'))
+
+    shell = Part('warehouse: floor, ceiling, the dock behind the far wall (scene only)')
+    shell.face([(-W - cd, 0, z_far - 3), (-W - cd, 0, z_near), (W + cd, 0, z_near), (W + cd, 0, z_far - 3)], (0, 1, 0))
+    shell.face([(-W - cd, H, z_far - 3), (W + cd, H, z_far - 3), (W + cd, H, z_near), (-W - cd, H, z_near)], (0, -1, 0))
+    shell.face([(-0.8, 0, z_far - 3), (0.8, 0, z_far - 3), (0.8, H, z_far - 3), (-0.8, H, z_far - 3)], (0, 0, 1))
+    shell.face([(-0.8, 0, z_far - 3), (-0.8, H, z_far - 3), (-0.8, H, z_far), (-0.8, 0, z_far)], (1, 0, 0))
+    shell.face([(0.8, 0, z_far - 3), (0.8, 0, z_far), (0.8, H, z_far), (0.8, H, z_far - 3)], (-1, 0, 0))
+    shell.write(os.path.join(parts, 'floor_ceiling.cao'))
+
+    extras = Part('warehouse: door labels, boxes on the cabinets, floor stripes, lights, pallets (scene only)')
+    for side_i, side in enumerate((-1, 1)):
+        front = side * (W - 0.015)
+        for k, (za, zb) in enumerate(cabinets):
+            zm = 0.5 * (za + zb)
+            # A printed label near the top of each door: its border runs
+            # parallel to the door's edges a few centimetres inside them.
+            for z0d, z1d in ((za + 0.02, zm - 0.01), (zm + 0.01, zb - 0.02)):
+                lx0, lx1 = sorted((front, front - side * 0.002))
+                extras.aabb((lx0, 1.55, z0d + 0.05), (lx1, 1.85, z1d - 0.05))
+            if (k * 7 + side_i * 3) % 4 == 0:  # some cabinets carry boxes
+                bx = side * (W + 0.3)
+                extras.box((bx, ch + 0.15, 0.5 * (za + zb) + 0.1 * side), (0.45, 0.3, 0.5), 8 * side)
+        sx = side * (W - 0.2)
+        extras.aabb((min(sx, sx - side * 0.08), 0, z_far), (max(sx, sx - side * 0.08), 0.003, z_near))
+    for zc in range(0, int(-z_far) + 1, 2):
+        extras.aabb((-0.2, H - 0.06, -zc - 0.7), (0.2, H, -zc + 0.7), skip=('top',))
+    extras.aabb((-0.9, 0, z_far + 0.2), (-0.1, 0.15, z_far + 1.4))   # a pallet
+    extras.aabb((-0.8, 0.15, z_far + 0.3), (-0.2, 0.9, z_far + 1.2))  # its load
+    extras.write(os.path.join(parts, 'extras.cao'))
+
+    includes_only(os.path.join(root, 'model.cao'), 'warehouse: the partial CAD model given to the tracker',
+                  ['parts/cabinets.cao'])
+    includes_only(os.path.join(root, 'scene.cao'), 'warehouse: everything rendered',
+                  ['model.cao', 'parts/unmodelled_cabinet.cao', 'parts/floor_ceiling.cao', 'parts/extras.cao'])
+
+
 if __name__ == '__main__':
     airlock(os.path.join(HERE, 'airlock'))
     corridor(os.path.join(HERE, 'corridor'))
+    warehouse(os.path.join(HERE, 'warehouse'))

@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -202,6 +203,20 @@ TEST_F(SequenceTest, ManifestPathAndOptionalParts) {
   EXPECT_EQ(s.frames.size(), 3u);
 }
 
+TEST_F(SequenceTest, NoFirstPoseIsAllowedAndTheCameraMountIsRead) {
+  // Global localization needs neither initial_pose nor correspondences.
+  WriteLines("sequence.yaml", {"camera: calib/camera.yaml", "model: model/box.cao",
+                               "frames: lists/frames.txt",
+                               "robot_from_cam: [0, 1.2, 0, 0.0261769, 0, 0, 0.9996573]"});
+  const Sequence s = LoadSequence(dir_);
+  EXPECT_FALSE(s.initial_world_from_cam.has_value());
+  EXPECT_TRUE(s.initial_correspondences.empty());
+  ASSERT_TRUE(s.robot_from_cam.has_value());
+  EXPECT_NEAR(s.robot_from_cam->translation.y(), 1.2, 1e-12);
+  EXPECT_NEAR(Rad2Deg(2 * std::asin(s.robot_from_cam->rotation.x())), 3.0, 1e-4);
+  EXPECT_TRUE(s.warnings.empty());
+}
+
 TEST_F(SequenceTest, AbsolutePathsAreKept) {
   WriteLines("sequence.yaml", kManifest, {{2, "camera: " + (dir_ / "calib/camera.yaml").string()}});
   EXPECT_EQ(LoadSequence(dir_).camera.fx, 500);
@@ -231,7 +246,7 @@ TEST_F(SequenceTest, MalformedManifests) {
       {{{9, "initial_pose: [0.1, 0.2, 0.3, 0, 0, 0, 0]"}}, 9, "'initial_pose' quaternion has zero norm"},
       {{{9, "initial_pose: [0.1, 0.2, 0.3, 0, 0, .nan, 1]"}}, 9, "'initial_pose [tx, ty, tz, qx, qy, qz, qw]' must be finite"},
       {{{9, "initial_pose: [0.1, 0.2, 0.3, 0, 0, 1]"}}, 9, "'initial_pose [tx, ty, tz, qx, qy, qz, qw]' must have 7 numbers, got 6"},
-      {{{9, ""}, {10, ""}}, 2, "missing key 'initial_pose' or 'initial_correspondences'"},
+      {{{9, "robot_from_cam: [0, 1.2, 0, 0, 0, 0]"}}, 9, "'robot_from_cam [tx, ty, tz, qx, qy, qz, qw]' must have 7 numbers, got 6"},
       {{{2, "camera: calib/missing.yaml"}}, 2, "no such file calib/missing.yaml (camera)"},
       {{{5, "groundtruth: [gt.txt]"}}, 5, "'groundtruth' must be a string"},
       {{{7, "motion: [planar"}}, 8, "invalid YAML"},

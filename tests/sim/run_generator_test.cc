@@ -87,10 +87,67 @@ TEST(RunGenerator, OdometryIsTheTrueMotionScaled) {
   EXPECT_GT(PositionDistance(seq.odometry[0].pose, seq.groundtruth[0].pose), 0.1);
 }
 
+TEST(RunGenerator, HeadingHasItsOwnOdometryScale) {
+  const std::vector<FloorPose> path = SamplePath({{0, 0, 0}, {0, -3, 30}}, 11, 0.2);
+  const auto odo = SimulateOdometry(path, 0.75, 0.5, 0, 0, Rigid3(), 3);
+  for (size_t k = 1; k < path.size(); ++k) {
+    const Rigid3 truth = WorldFromBase(path[k - 1]).Inverse() * WorldFromBase(path[k]);
+    const Rigid3 step = odo[k - 1].Inverse() * odo[k];
+    EXPECT_NEAR(step.translation.norm() / truth.translation.norm(), 0.75, 1e-6);
+    EXPECT_NEAR(YawOf(step) / YawOf(truth), 0.5, 1e-6);
+  }
+}
+
+TEST(RunGenerator, KidnapMovesTheCameraButNotTheOdometry) {
+  EXPECT_EQ(KidnappedPositions(6, {{2, 10}}), (std::vector<int>{0, 1, 9, 10, 11, 12}));
+  EXPECT_EQ(KidnappedPositions(6, {{2, 10}, {4, 1}}), (std::vector<int>{0, 1, 9, 10, 0, 1}));
+  EXPECT_THROW(KidnappedPositions(6, {{6, 1}}), Error);
+  EXPECT_THROW(KidnappedPositions(6, {{3, 1}, {2, 1}}), Error);
+  EXPECT_THROW(KidnappedPositions(6, {{3, 0}}), Error);
+
+  const Site site = LoadSite(SitesDir() / "airlock");
+  const fs::path plain_dir = TempDir("kidnap_plain"), kidnap_dir = TempDir("kidnap");
+  RunOptions options = Quick(8);
+  options.noise_sigma = 0;
+  GenerateRun(site, options, plain_dir);
+  RunOptions carried = options;
+  carried.kidnaps = {{3, 20}};
+  GenerateRun(site, carried, kidnap_dir);
+  const Sequence plain = LoadSequence(plain_dir), kidnapped = LoadSequence(kidnap_dir);
+  ASSERT_EQ(kidnapped.groundtruth.size(), 8u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(PositionDistance(kidnapped.groundtruth[k].pose, plain.groundtruth[k].pose), 1e-9);
+  }
+  // After frame 3 the camera is at path position 20 (frame 20 of a longer run).
+  RunOptions longer = options;
+  longer.frames = 24;
+  const fs::path long_dir = TempDir("kidnap_long");
+  GenerateRun(site, longer, long_dir);
+  const Sequence reference = LoadSequence(long_dir);
+  for (int k = 3; k < 8; ++k) {
+    EXPECT_LT(PositionDistance(kidnapped.groundtruth[k].pose, reference.groundtruth[19 + k - 3].pose), 1e-9);
+  }
+  EXPECT_GT(PositionDistance(kidnapped.groundtruth[3].pose, plain.groundtruth[3].pose), 0.5);
+  // The odometry does not see the carry: across it, the step the robot
+  // would have driven; after it, the steps it drives from its new place.
+  auto step = [](const Sequence& s, size_t k) { return s.odometry[k - 1].pose.Inverse() * s.odometry[k].pose; };
+  for (size_t k = 1; k <= 3; ++k) {
+    EXPECT_LT(PositionDistance(step(kidnapped, k), step(plain, k)), 1e-9) << k;
+    EXPECT_LT(RotationDistanceDeg(step(kidnapped, k), step(plain, k)), 1e-6) << k;
+  }
+  for (size_t k = 4; k < 8; ++k) {
+    EXPECT_LT(PositionDistance(step(kidnapped, k), step(reference, 19 + k - 3)), 1e-9) << k;
+    EXPECT_LT(RotationDistanceDeg(step(kidnapped, k), step(reference, 19 + k - 3)), 1e-6) << k;
+  }
+  // The camera mount is in the manifest.
+  ASSERT_TRUE(kidnapped.robot_from_cam.has_value());
+  EXPECT_NEAR(kidnapped.robot_from_cam->translation.y(), site.mount.height_m, 1e-9);
+}
+
 TEST(RunGenerator, OdometryNoiseIsPerStep) {
   const std::vector<FloorPose> path = SamplePath({{0, 0, 0}, {0, -3, 10}}, 11, 0.2);
-  const auto exact = SimulateOdometry(path, 1.0, 0, 0, Rigid3(), 3);
-  const auto noisy = SimulateOdometry(path, 1.0, 0.01, 0.5, Rigid3(), 3);
+  const auto exact = SimulateOdometry(path, 1.0, 1.0, 0, 0, Rigid3(), 3);
+  const auto noisy = SimulateOdometry(path, 1.0, 1.0, 0.01, 0.5, Rigid3(), 3);
   ASSERT_EQ(exact.size(), 11u);
   for (size_t k = 0; k < path.size(); ++k) {
     EXPECT_LT(PositionDistance(exact[k], WorldFromBase(path[k])), 1e-9) << "scale 1 without noise is the truth";
