@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/cli/cli_util.h"
+#include "client/cli/result_json.h"
 #include "client/cli/commands.h"
 #include "core/base/error.h"
 #include "core/estimators/correspondence_matches.h"
@@ -25,17 +26,6 @@ struct InitPoseOptions {
   std::string out;
   std::string overlay;
 };
-
-nlohmann::json AttitudeJson(const Attitude& a) {
-  return {{"rx_deg", a.rx_deg}, {"ry_deg", a.ry_deg}, {"rz_deg", a.rz_deg},
-          {"tx", a.tx},         {"ty", a.ty},         {"tz", a.tz}};
-}
-
-nlohmann::json TumJson(const Rigid3& world_from_cam) {
-  const auto& q = world_from_cam.rotation;
-  const auto& t = world_from_cam.translation;
-  return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
-}
 
 int RunInitPose(const InitPoseOptions& o) {
   const Sequence seq = LoadSequence(o.sequence);

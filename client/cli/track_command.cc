@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "client/cli/cli_util.h"
+#include "client/cli/result_json.h"
 #include "client/cli/commands.h"
 #include "core/base/error.h"
 #include "core/estimators/correspondence_matches.h"
@@ -107,11 +108,12 @@ int RunTrack(const TrackOptions& o) {
     config.prediction = PredictionMode::kConstantVelocity;
   }
 
-  // First pose: given, or from the first frame's correspondences (M1 + M2).
+  // First pose: given, from the first frame's correspondences (M1 + M2), or
+  // found by global localization from the first frames.
   Rigid3 initial;
   std::string initial_from;
-  if (o.init != "pose" && o.init != "correspondences" && o.init != "auto") {
-    throw Error("--init must be auto, pose or correspondences, got '" + o.init + "'");
+  if (o.init != "pose" && o.init != "correspondences" && o.init != "auto" && o.init != "global") {
+    throw Error("--init must be auto, pose, correspondences or global, got '" + o.init + "'");
   }
   if (o.init == "pose" && !seq.initial_world_from_cam) {
     throw Error(o.sequence + ": --init pose but the manifest has no initial_pose");
@@ -119,7 +121,9 @@ int RunTrack(const TrackOptions& o) {
   if (o.init == "correspondences" && seq.initial_correspondences.size() < 3) {
     throw Error(o.sequence + ": --init correspondences but fewer than 3 initial_correspondences");
   }
-  if (seq.initial_world_from_cam && o.init != "correspondences") {
+  if (o.init == "global") {
+    initial_from = "global localization";
+  } else if (seq.initial_world_from_cam && o.init != "correspondences") {
     initial = *seq.initial_world_from_cam;
     initial_from = "initial_pose";
   } else if (seq.initial_correspondences.size() >= 3) {
@@ -129,7 +133,7 @@ int RunTrack(const TrackOptions& o) {
     initial = init.refined.cam_from_world.Inverse();
     initial_from = "correspondences (M1 + M2)";
   } else {
-    throw Error(o.sequence + ": no initial_pose and fewer than 3 initial correspondences");
+    throw Error(o.sequence + ": no initial_pose and fewer than 3 initial correspondences (try --init global)");
   }
 
   MotionSpec motion;
@@ -138,7 +142,12 @@ int RunTrack(const TrackOptions& o) {
   auto model = std::make_shared<const SiteModel>(seq.model);
   Localizer localizer(model, seq.camera, config, motion);
   if (auto why = localizer.Check()) throw Error(*why);
-  localizer.Reset(initial);
+  if (const std::optional<CameraLevel> level = CameraLevelOfSequence(seq)) localizer.SetCameraLevel(*level);
+  if (o.init == "global") {
+    localizer.ResetGlobal();
+  } else {
+    localizer.Reset(initial);
+  }
 
   const bool has_gt = !seq.groundtruth.empty();
   const bool tty = isatty(fileno(stderr)) && !o.quiet;
@@ -173,7 +182,7 @@ int RunTrack(const TrackOptions& o) {
     Odometry odometry = Odometry::None();
     const StampedPose* odom = use_odometry ? Nearest(seq.odometry, frame.timestamp) : nullptr;
     if (odom) odometry = Odometry::Absolute(odom->pose);
-    const StepResult r = localizer.Step(image, odometry);
+    const StepResult r = localizer.Step(image, odometry, frame.timestamp);
     counts[static_cast<int>(r.status)]++;
     estimate.push_back({frame.timestamp, r.world_from_cam});
     est_track.push_back(r.world_from_cam.translation);
@@ -232,8 +241,10 @@ int RunTrack(const TrackOptions& o) {
                          {"m3", {{"candidates", r.m3_candidates}, {"triplets", r.m3_triplets},
                                  {"solutions", r.m3_solutions}, {"peak_votes", r.accumulator_peak}}},
                          {"m4_rounds", r.m4_rounds},
+                         {"integrity", IntegrityJson(r)},
                          {"time_ms", {{"detect", r.times.detect_ms}, {"m3", r.times.m3_ms},
-                                      {"m4", r.times.m4_ms}, {"total", r.times.total_ms}}},
+                                      {"m4", r.times.m4_ms}, {"integrity", r.times.integrity_ms},
+                                      {"relocalize", r.times.relocalize_ms}, {"total", r.times.total_ms}}},
                          {"pose", {r.world_from_cam.translation.x(), r.world_from_cam.translation.y(),
                                    r.world_from_cam.translation.z(), r.world_from_cam.rotation.x(),
                                    r.world_from_cam.rotation.y(), r.world_from_cam.rotation.z(),
@@ -347,7 +358,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "No progress bar");
   sub->add_option("--init", o->init,
                   "First pose: auto (initial_pose if the manifest has one, else the "
-                  "correspondences), pose, or correspondences (M1 + M2)");
+                  "correspondences), pose, correspondences (M1 + M2), or global (found from the "
+                  "images alone: no pose, no correspondences)");
   return Command{sub, [o] { return RunTrack(*o); }};
 });
 

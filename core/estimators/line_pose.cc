@@ -169,9 +169,51 @@ void FillCovariance(const std::vector<MatchTerm>& terms, const Rigid3& cam_from_
   const double sigma2 = weighted_sq / (m - dof);
   const Eigen::MatrixXd cov =
       sigma2 * eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::MatrixXd unit = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
   summary->covariance = G * cov * G.transpose();
-  summary->covariance_valid = summary->covariance.allFinite();
-  if (!summary->covariance_valid) summary->covariance.setZero();
+  summary->covariance_unit_px = G * unit * G.transpose();
+  summary->covariance_valid = summary->covariance.allFinite() && summary->covariance_unit_px.allFinite();
+  if (!summary->covariance_valid) {
+    summary->covariance.setZero();
+    summary->covariance_unit_px.setZero();
+  }
+}
+
+// Upper-triangular W with W^T W = inverse(cov); false when cov is not
+// positive definite.
+template <int N>
+bool SqrtInformation(const Eigen::Matrix<double, N, N>& cov, Eigen::Matrix<double, N, N>* w) {
+  const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(cov.inverse());
+  if (llt.info() != Eigen::Success || !cov.allFinite()) return false;
+  *w = llt.matrixU();
+  return w->allFinite();
+}
+
+// The prior's residual block; a prior that is not positive definite is left out.
+void AddPrior(const PosePrior& prior, bool planar, const PlanarFrame& frame, ceres::Problem* problem,
+              double* planar_params, double* pose) {
+  if (!prior.world_from_cam.IsFinite() || !(prior.pixel_sigma > 0)) return;
+  if (planar) {
+    // Parameters [theta d1 d2] <-> perturbation columns (up; e1; e2).
+    Eigen::Matrix<double, 6, 3> G = Eigen::Matrix<double, 6, 3>::Zero();
+    G.block<3, 1>(3, 0) = frame.up;
+    G.block<3, 1>(0, 1) = frame.e1;
+    G.block<3, 1>(0, 2) = frame.e2;
+    const Matrix3 cov = G.transpose() * prior.covariance * G;
+    Matrix3 w;
+    if (!SqrtInformation<3>(cov, &w)) return;
+    const Matrix3 dR = prior.world_from_cam.RotationMatrix() * frame.cam_R_world_init;
+    const Vector3 d = prior.world_from_cam.translation - frame.centre_init;
+    const Vector3 mean(RotationVector(dR).dot(frame.up), d.dot(frame.e1), d.dot(frame.e2));
+    problem->AddResidualBlock(new PlanarPriorCost(mean, prior.pixel_sigma * w), nullptr, planar_params);
+  } else {
+    Matrix6 w;
+    if (!SqrtInformation<6>(prior.covariance, &w)) return;
+    auto* residual = new FreePriorResidual{prior.world_from_cam.translation, prior.world_from_cam.rotation,
+                                           prior.pixel_sigma * w};
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<FreePriorResidual, 6, 7>(residual), nullptr,
+                              pose);
+  }
 }
 
 }  // namespace
@@ -222,6 +264,7 @@ LinePoseSummary EstimateLinePose(const std::vector<LineMatch>& matches, const Ca
     problem.SetManifold(pose, new ceres::ProductManifold<ceres::EigenQuaternionManifold,
                                                          ceres::EuclideanManifold<3>>());
   }
+  if (options.prior) AddPrior(*options.prior, options.planar, frame, &problem, planar, pose);
 
   auto current_pose = [&]() {
     return options.planar ? PlanarWorldFromCam(frame, planar).Inverse()

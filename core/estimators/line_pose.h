@@ -2,6 +2,7 @@
 // M2: Lowe's iterative pose from N >= 3 line matches. Least squares (Ceres) on
 // the paper's error: the pixel distance of each projected model endpoint to the
 // support line of its segment. SE(3) update on a manifold.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,19 @@
 namespace ulysse {
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
+
+// What the pose is believed to be before the image is seen (the odometry's
+// prediction): a mean and a covariance of world_from_cam in the covariance's
+// convention below (ROS order, world-frame perturbations). M2 adds it to the
+// image's error, so that a direction the image does not constrain follows the
+// prediction instead of sliding to whatever fits.
+struct PosePrior {
+  Rigid3 world_from_cam;
+  Matrix6 covariance = Matrix6::Identity();
+  // The image residuals' noise (px) the prior is weighed against: a prior
+  // 1 sigma off costs as much as one residual this large.
+  double pixel_sigma = 1.0;
+};
 
 struct LinePoseOptions {
   // Iteration cap. The tracker (M4) runs batches of 5 from a given pose.
@@ -24,6 +38,8 @@ struct LinePoseOptions {
   bool planar = false;
   Vector3 up = Vector3::UnitY();
   bool compute_covariance = true;
+  // Optional prior; only its planar part is used with `planar`.
+  std::optional<PosePrior> prior;
 };
 
 struct LinePoseSummary {
@@ -33,6 +49,10 @@ struct LinePoseSummary {
   // computed or rank deficient (covariance_valid false).
   Matrix6 covariance = Matrix6::Zero();
   bool covariance_valid = false;
+  // The image's own covariance for residuals of 1 px (not scaled by the fit,
+  // no prior): how well the matched edges constrain the pose. Valid with
+  // covariance_valid.
+  Matrix6 covariance_unit_px = Matrix6::Zero();
   std::vector<double> residuals_px;  // per match: mean of its two endpoint distances
   double mean_error_px = 0;          // mean of residuals_px: the paper's figure of merit
   double initial_cost = 0, final_cost = 0;

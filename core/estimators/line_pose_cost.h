@@ -216,4 +216,64 @@ class PlanarPoseCost final : public ceres::SizedCostFunction<2, 3> {
   PlanarFrame f_;
 };
 
+// ---------------------------------------------------------------- pose prior
+
+// A Gaussian prior on the pose (the odometry's prediction) as residuals
+// scaled to pixels: r = pixel_sigma * L^T (x - x_prior), with L L^T the
+// prior's information over the free parameters' world-frame perturbation
+// (centre displacement, then rotation vector). Its cost is then commensurate
+// with the image residuals, whose noise is about pixel_sigma.
+
+// Planar: x = [theta d1 d2] - their prior values; linear, so analytic.
+class PlanarPriorCost final : public ceres::SizedCostFunction<3, 3> {
+ public:
+  // `sqrt_information` (3x3, upper) in the order [theta d1 d2].
+  PlanarPriorCost(const Vector3& mean, const Matrix3& sqrt_information)
+      : mean_(mean), w_(sqrt_information) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const Vector3> p(parameters[0]);
+    Eigen::Map<Vector3>{residuals} = w_ * (p - mean_);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>{jacobians[0]} = w_;
+    }
+    return true;
+  }
+
+ private:
+  Vector3 mean_;
+  Matrix3 w_;
+};
+
+// Free: the 7-block [q t] of cam_from_world against a world_from_cam prior;
+// x = [centre - centre_prior, rotvec(R_wc R_wc_prior^T)] (ROS order, the
+// covariance's convention). Automatic differentiation.
+struct FreePriorResidual {
+  Vector3 centre_prior;
+  Eigen::Quaterniond world_q_cam_prior;
+  Matrix6 w;  // sqrt information, residual = w * x
+  template <typename T>
+  bool operator()(const T* pose, T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose);  // cam_from_world
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(pose + 4);
+    const Eigen::Quaternion<T> q_wc = q.conjugate();
+    const Eigen::Matrix<T, 3, 1> centre = -(q_wc * t);
+    Eigen::Quaternion<T> d = q_wc * world_q_cam_prior.conjugate().template cast<T>();
+    if (d.w() < T(0)) d.coeffs() = -d.coeffs();
+    // Rotation vector of d; near identity 2 * vec is exact to second order.
+    const T s = d.vec().norm();
+    Eigen::Matrix<T, 3, 1> omega;
+    if (s > T(1e-9)) {
+      omega = d.vec() * (T(2) * atan2(s, d.w()) / s);
+    } else {
+      omega = T(2) * d.vec();
+    }
+    Eigen::Matrix<T, 6, 1> x;
+    x.template head<3>() = centre - centre_prior.cast<T>();
+    x.template tail<3>() = omega;
+    Eigen::Map<Eigen::Matrix<T, 6, 1>>{residuals} = w.cast<T>() * x;
+    return true;
+  }
+};
+
 }  // namespace ulysse::line_pose_internal

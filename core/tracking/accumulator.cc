@@ -50,19 +50,27 @@ PoseAccumulator::Peak PoseAccumulator::FindPeak() const {
   peak.valid = true;
   peak.votes = sums[best].second;
   peak.cell_votes = static_cast<int>(cells_.at(peak_key).size());
+  const Key* runner_key = nullptr;
   for (const auto& [key, sum] : sums) {
-    if (chebyshev(*key, peak_key) > 2 && sum > peak.runner_up) peak.runner_up = sum;
-  }
-  int n = 0;
-  for (const auto& [key, members] : cells_) {
-    if (chebyshev(key, peak_key) > 1) continue;
-    for (int e : members) {
-      for (int d : dims_) peak.mean[d] += entries_[e].params[d];
-      peak.tags.push_back(entries_[e].tag);
-      ++n;
+    if (chebyshev(*key, peak_key) > 2 && sum > peak.runner_up) {
+      peak.runner_up = sum;
+      runner_key = key;
     }
   }
-  for (int d : dims_) peak.mean[d] /= n;
+  auto mean_around = [&](const Key& centre, std::array<double, 6>* mean, std::vector<int>* tags) {
+    int n = 0;
+    for (const auto& [key, members] : cells_) {
+      if (chebyshev(key, centre) > 1) continue;
+      for (int e : members) {
+        for (int d : dims_) (*mean)[d] += entries_[e].params[d];
+        if (tags) tags->push_back(entries_[e].tag);
+        ++n;
+      }
+    }
+    for (int d : dims_) (*mean)[d] /= n;
+  };
+  mean_around(peak_key, &peak.mean, &peak.tags);
+  if (runner_key) mean_around(*runner_key, &peak.runner_up_mean, nullptr);
   return peak;
 }
 

@@ -26,6 +26,7 @@ class PoseAccumulator {
     int votes = 0;           // in the neighbourhood of the peak cell
     int cell_votes = 0;      // in the peak cell itself
     int runner_up = 0;       // best neighbourhood not overlapping the peak's
+    std::array<double, 6> runner_up_mean{};  // its solutions' mean (when runner_up > 0)
     std::array<double, 6> mean{};  // of the neighbourhood's solutions (voted dims; others 0)
     std::vector<int> tags;   // of the neighbourhood's solutions
   };

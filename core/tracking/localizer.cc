@@ -1,7 +1,6 @@
 #include "core/tracking/localizer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -9,11 +8,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/estimators/p3l.h"
-#include "core/scene/visibility.h"
-#include "core/tracking/accumulator.h"
-#include "core/tracking/m3_matching.h"
-#include "core/tracking/m4_matching.h"
+#include "core/base/stopwatch.h"
+#include "core/tracking/m3_search.h"
+#include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
 
 namespace ulysse {
@@ -29,14 +26,12 @@ const char* ToString(TrackStatus status) {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
+using Clock = SteadyClock;
+double MsSince(Clock::time_point t) { return MillisecondsSince(t); }
 
-std::string Format(const char* fmt, double a, double b = 0, double c = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+std::string Format(const char* fmt, double a, double b = 0, double c = 0, double d = 0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
   return buf;
 }
 
@@ -68,21 +63,78 @@ cv::Mat ToGray8(const cv::Mat& image) {
   return out;
 }
 
-struct Evaluated {
-  bool valid = false;            // a pose with >= min_matches_tracked matches came out
-  std::string failure;           // why not valid
-  Rigid3 cam_from_world;
-  std::vector<M4Match> matches;
-  LinePoseSummary summary;
-  int rounds = 0;
-  int visible = 0;
+// The paper's status of an M4 outcome (matches, error) and the motion bounds.
+struct BasicVerdict {
+  TrackStatus status = TrackStatus::kLost;
+  std::string reason;
 };
+
+BasicVerdict JudgeBasic(const M4Outcome& e, const StatusThresholds& st, bool check_bounds, const Rigid3& previous,
+                        const MotionSpec& motion, const MotionBounds& bounds, double widen) {
+  BasicVerdict j;
+  if (!e.valid) {
+    j.reason = e.failure;
+    return j;
+  }
+  const int n = static_cast<int>(e.matches.size());
+  const double err = e.summary.mean_error_px;
+  if (!std::isfinite(err)) {
+    j.reason = "M2 error is not finite";
+    return j;
+  }
+  if (check_bounds) {
+    std::string why;
+    const MotionParams mp = DecomposeMotion(previous, e.cam_from_world.Inverse(), motion.model, motion.up);
+    if (!WithinBounds(mp, bounds, widen, &why)) {
+      j.reason = "motion out of bounds: " + why;
+      return j;
+    }
+  }
+  if (n < st.min_matches_tracked || err > st.max_error_tracked_px) {
+    j.reason = std::to_string(n) + " matches, mean error " + Format("%.2f px", err) +
+               (err > st.max_error_tracked_px ? Format(" > %.2f", st.max_error_tracked_px)
+                                              : " (need " + std::to_string(st.min_matches_tracked) + " matches)");
+    return j;
+  }
+  // "Few" matches: below min_matches_ok, unless most visible edges matched
+  // (a small object shows few edges at all).
+  const bool few =
+      n < st.min_matches_ok && (n < st.min_matched_fraction_ok * e.visible || n < st.min_matches_ok_small);
+  if (few || err > st.max_error_ok_px) {
+    j.status = TrackStatus::kDegraded;
+    j.reason = std::to_string(n) + " matches of " + std::to_string(e.visible) + " visible edges, mean error " +
+               Format("%.2f px", err) +
+               (err > st.max_error_ok_px ? Format(" > %.2f", st.max_error_ok_px) : std::string(""));
+    return j;
+  }
+  j.status = TrackStatus::kOk;
+  return j;
+}
+
+int Rank(TrackStatus s) { return s == TrackStatus::kOk ? 2 : s == TrackStatus::kDegraded ? 1 : 0; }
+
+// The image's covariance of an outcome, its residual noise taken as at least `floor_px`.
+Matrix6 ImageCovariance(const M4Outcome& e, double floor_px) {
+  if (!e.summary.covariance_valid) return Matrix6::Identity() * 1e6;
+  const double sigma = std::max(floor_px, 1.25 * e.summary.mean_error_px);
+  return e.summary.covariance_unit_px * (sigma * sigma);
+}
+
+bool Distinct(const Rigid3& a, const Rigid3& b, double distance_m, double angle_deg) {
+  return PositionDistance(a, b) > distance_m || RotationDistanceDeg(a, b) > angle_deg;
+}
+
+void AddReason(std::string* reasons, const std::string& r) {
+  if (r.empty()) return;
+  *reasons += (reasons->empty() ? "" : "; ") + r;
+}
 
 }  // namespace
 
 Localizer::Localizer(std::shared_ptr<const SiteModel> model, Camera camera, TrackerConfig config,
                      MotionSpec motion)
-    : model_(std::move(model)), camera_(camera), config_(std::move(config)), motion_(motion) {
+    : model_(std::move(model)), camera_(camera), config_(std::move(config)), motion_(motion),
+      filter_(motion.model, motion.up, config_.odometry, config_.constant_velocity) {
   std::string error;
   std::unique_ptr<SegmentDetector> detector = MakeDetector(config_.detector, &error);
   if (detector) {
@@ -90,6 +142,13 @@ Localizer::Localizer(std::shared_ptr<const SiteModel> model, Camera camera, Trac
   } else {
     detector_error_ = error.empty() ? "unknown detector '" + config_.detector.name + "'" : error;
   }
+  if (model_) {
+    StructurePeriodOptions po;
+    po.horizontal_only = motion_.model == MotionModel::kPlanar;
+    po.up = motion_.up;
+    periods_ = FindStructurePeriods(*model_, po);
+  }
+  state_.filter = filter_.state();
 }
 
 std::optional<std::string> Localizer::Check() const {
@@ -99,95 +158,50 @@ std::optional<std::string> Localizer::Check() const {
   return std::nullopt;
 }
 
+void Localizer::Restore(const LocalizerState& state) {
+  state_ = state;
+  filter_.Restore(state_.filter);
+}
+
 void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.initialized = world_from_cam.IsFinite();
   state_.reset_pending = true;
+  state_.global_pending = false;
   state_.world_from_cam = world_from_cam;
   state_.status = TrackStatus::kOk;
   state_.matched.clear();
   state_.last_odom_from_robot.reset();
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
+  state_.consecutive_rejected = 0;
+  state_.confirm_remaining = 0;
+  state_.previous_fused = false;
+  const double sp = config_.integrity.reset_position_sigma_m;
+  const double sr = Deg2Rad(config_.integrity.reset_rotation_sigma_deg);
+  Matrix6 cov = Matrix6::Zero();
+  cov.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
+  filter_.Reset(world_from_cam, cov);
+  state_.filter = filter_.state();
 }
 
-StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
-  const Clock::time_point t_start = Clock::now();
-  StepResult result;
-  ++state_.steps;
-  const TrackerConfig& cfg = config_;
-  const bool planar = motion_.model == MotionModel::kPlanar;
-  const double widen = state_.consecutive_lost > 0 ? cfg.m3.lost_bounds_scale : 1.0;
-  const MotionBounds& bounds = planar ? cfg.m3.bounds : cfg.m3.free_bounds;
-  std::vector<std::string> notes;  // non-fatal remarks that make a result DEGRADED
+void Localizer::ResetGlobal() {
+  Reset(Rigid3());
+  state_.initialized = false;
+  state_.reset_pending = false;
+  state_.global_pending = true;
+  filter_.Reset(Rigid3(), Matrix6::Identity());
+  MotionFilterState fs = filter_.state();
+  fs.valid = false;
+  filter_.Restore(fs);
+  state_.filter = fs;
+}
 
-  // --- Prediction -------------------------------------------------------
-  const Rigid3 previous = state_.world_from_cam;
-  const bool init = state_.reset_pending;
-  Rigid3 predicted = previous;
-  std::optional<Rigid3> odom_now;
-  {
-    const bool odom_finite = odometry.pose.IsFinite();
-    if (odometry.kind != Odometry::Kind::kNone && !odom_finite) {
-      notes.push_back("odometry is not finite; predicted without it");
-    }
-    std::optional<Rigid3> robot_motion;  // prev_robot_from_robot
-    if (odom_finite && odometry.kind == Odometry::Kind::kAbsolute) {
-      odom_now = odometry.pose;
-      if (state_.last_odom_from_robot) robot_motion = state_.last_odom_from_robot->Inverse() * odometry.pose;
-    } else if (odom_finite && odometry.kind == Odometry::Kind::kRelative) {
-      robot_motion = odometry.pose;
-    }
-    if (!init) {
-      if (cfg.prediction == PredictionMode::kOdometry && robot_motion) {
-        const Rigid3& rc = motion_.robot_from_cam;
-        predicted = previous * (rc.Inverse() * *robot_motion * rc);
-      } else if (cfg.prediction != PredictionMode::kStatic) {
-        // Constant velocity, also the fallback of odometry mode on a frame without it.
-        predicted = previous * state_.last_motion;
-      }
-    }
-  }
-  if (!predicted.IsFinite()) predicted = previous;
-  // Absolute odometry is remembered even when the step fails, so that the next
-  // prediction spans one frame; a non-finite one breaks the chain.
-  auto remember_odometry = [&] {
-    if (odometry.kind == Odometry::Kind::kAbsolute) {
-      state_.last_odom_from_robot = odom_now;
-    }
-  };
+void Localizer::SetCameraLevel(const CameraLevel& level) {
+  level_ = level;
+  relocalizer_.reset();
+}
 
-  result.world_from_cam = predicted;
-  result.attitude = AttitudeFromCamFromWorld(predicted.Inverse());
-  auto lost = [&](const std::string& reason) {
-    result.status = TrackStatus::kLost;
-    result.reason = reason;
-    result.world_from_cam = predicted;
-    result.attitude = AttitudeFromCamFromWorld(predicted.Inverse());
-    result.covariance = Matrix6::Zero();
-    result.matched.clear();
-    state_.world_from_cam = predicted;
-    state_.status = TrackStatus::kLost;
-    ++state_.consecutive_lost;
-    remember_odometry();
-    result.times.total_ms = MsSince(t_start);
-    return result;
-  };
-
-  // --- Input checks -----------------------------------------------------
-  if (auto why = Check()) return lost(*why);
-  if (!state_.initialized) return lost("no initial pose: call Reset with the first pose");
-  if (image.empty()) return lost("empty image");
-  if (image.cols != camera_.width || image.rows != camera_.height) {
-    return lost("image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                ", the camera expects " + std::to_string(camera_.width) + "x" +
-                std::to_string(camera_.height));
-  }
-  const cv::Mat gray = ToGray8(image);
-  if (gray.empty()) return lost("unsupported image type (" + std::to_string(image.channels()) +
-                                " channels)");
-
-  // --- Detection --------------------------------------------------------
-  const Clock::time_point t_detect = Clock::now();
+std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray) const {
   std::vector<Segment> segments = detector_->Detect(gray);
   MeasureGradients(gray, &segments);
   if (camera_.HasDistortion()) {
@@ -197,301 +211,363 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
       UpdateGeometry(&s);
     }
   }
-  result.segments = static_cast<int>(segments.size());
+  return segments;
+}
+
+const Relocalizer& Localizer::GetRelocalizer() const {
+  if (!relocalizer_) {
+    relocalizer_ = std::make_shared<const Relocalizer>(model_, camera_, motion_, level_, config_);
+  }
+  return *relocalizer_;
+}
+
+RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
+  RelocalizeResult r;
+  if (auto why = Check()) {
+    r.reason = *why;
+    return r;
+  }
+  const cv::Mat gray = ToGray8(image);
+  if (gray.empty() || gray.cols != camera_.width || gray.rows != camera_.height) {
+    r.reason = "the image is empty, of an unsupported type, or not of the camera's size";
+    return r;
+  }
+  const Clock::time_point t0 = Clock::now();
+  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray), {}};
+  r = GetRelocalizer().Run(evidence);
+  r.time_ms = MsSince(t0);
+  return r;
+}
+
+void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long at_step) {
+  if (result.status != RelocalizeStatus::kOk || !result.world_from_cam.IsFinite()) return;
+  Matrix6 cov = result.covariance;
+  if (!cov.allFinite() || cov.isZero()) {
+    const double sp = 0.02, sr = Deg2Rad(0.5);
+    cov.setZero();
+    cov.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
+  }
+  filter_.Reset(result.world_from_cam, cov);
+  // Bring the frame's pose to the present with the odometry of the steps since.
+  for (const StepMotion& m : state_.recent_motions) {
+    if (m.step <= at_step) continue;
+    if (m.has_odometry) {
+      filter_.Predict(filter_.OdometryMotion(m.prev_robot_from_robot, motion_.robot_from_cam), 0);
+    }
+  }
+  state_.filter = filter_.state();
+  state_.world_from_cam = filter_.state().world_from_cam;
+  state_.initialized = true;
+  state_.reset_pending = false;
+  state_.global_pending = false;
+  state_.matched.clear();
+  state_.last_motion = Rigid3();
+  state_.consecutive_lost = 0;
+  state_.consecutive_rejected = 0;
+  state_.previous_fused = false;
+  state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
+}
+
+StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, double timestamp) {
+  const Clock::time_point t_start = Clock::now();
+  StepResult result;
+  ++state_.steps;
+  const TrackerConfig& cfg = config_;
+  const IntegrityOptions& icfg = cfg.integrity;
+  const bool planar = motion_.model == MotionModel::kPlanar;
+  const double widen = state_.consecutive_lost > 0 ? cfg.m3.lost_bounds_scale : 1.0;
+  const MotionBounds& bounds = planar ? cfg.m3.bounds : cfg.m3.free_bounds;
+  std::vector<std::string> notes;  // non-fatal remarks that make a result DEGRADED
+
+  // --- Odometry -------------------------------------------------------------
+  std::optional<Rigid3> odom_now;
+  std::optional<Rigid3> robot_motion;  // prev_robot_from_robot
+  {
+    const bool odom_finite = odometry.pose.IsFinite();
+    if (odometry.kind != Odometry::Kind::kNone && !odom_finite) {
+      notes.push_back("odometry is not finite; predicted without it");
+    }
+    if (odom_finite && odometry.kind == Odometry::Kind::kAbsolute) {
+      odom_now = odometry.pose;
+      if (state_.last_odom_from_robot) robot_motion = state_.last_odom_from_robot->Inverse() * odometry.pose;
+    } else if (odom_finite && odometry.kind == Odometry::Kind::kRelative) {
+      robot_motion = odometry.pose;
+    }
+  }
+  // Absolute odometry is remembered even when the step fails, so that the next
+  // prediction spans one frame; a non-finite one breaks the chain.
+  if (odometry.kind == Odometry::Kind::kAbsolute) state_.last_odom_from_robot = odom_now;
+  state_.recent_motions.push_back({state_.steps, robot_motion.has_value(), robot_motion.value_or(Rigid3())});
+  while (state_.recent_motions.size() > 64) state_.recent_motions.pop_front();
+
+  // --- Prediction -------------------------------------------------------
+  const bool init = state_.reset_pending;
+  const Rigid3 previous = filter_.state().valid ? filter_.state().world_from_cam : state_.world_from_cam;
+  std::optional<PredictedMotion> step_motion;
+  if (!init && state_.initialized && !state_.global_pending) {
+    PredictedMotion m;
+    if (cfg.prediction == PredictionMode::kOdometry && robot_motion) {
+      m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam);
+    } else if (cfg.prediction != PredictionMode::kStatic) {
+      m.prev_cam_from_cam = state_.last_motion;  // constant velocity (also without odometry this frame)
+    }
+    if (!m.prev_cam_from_cam.IsFinite()) m.prev_cam_from_cam = Rigid3();
+    // The scene's depth sets the constant-velocity uncertainty's floor.
+    double depth = 1.0;
+    std::vector<double> depths;
+    const Rigid3 cam_from_world_prev = previous.Inverse();
+    for (const MatchedEdge& me : state_.matched) {
+      if (me.point_i < 0 || me.point_i >= static_cast<int>(model_->vertices.size())) continue;
+      depths.push_back((cam_from_world_prev * model_->vertices[me.point_i]).z());
+    }
+    if (!depths.empty()) {
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      depth = std::max(0.05, depths[depths.size() / 2]);
+    }
+    filter_.Predict(m, depth);
+    step_motion = m;
+  }
+  Rigid3 predicted = filter_.state().valid ? filter_.state().world_from_cam : previous;
+  if (!predicted.IsFinite()) predicted = previous;
+  const Matrix6 predicted_covariance = filter_.state().covariance;
+  const bool from_odometry = step_motion && step_motion->from_odometry;
+  result.integrity.from_odometry = from_odometry;
+
+
+  auto finish = [&]() {
+    result.has_last_trusted = state_.has_trusted;
+    if (state_.has_trusted) {
+      result.last_trusted_world_from_cam = state_.last_trusted;
+      result.last_trusted_age_frames = state_.steps - state_.last_trusted_step;
+      result.last_trusted_age_s = std::isfinite(timestamp) && std::isfinite(state_.last_trusted_time)
+                                      ? timestamp - state_.last_trusted_time
+                                      : IntegrityFigures::kNaN;
+    }
+    result.integrity.odometry_scale = filter_.TranslationScale();
+    result.integrity.odometry_rotation_scale = filter_.RotationScale();
+    state_.filter = filter_.state();
+    result.times.total_ms = MsSince(t_start);
+    return result;
+  };
+  // LOST: no pose. The result carries the last trusted pose, never an
+  // extrapolation; the belief goes on by odometry (or stays) for the search.
+  auto set_lost = [&](const std::string& reason) {
+    result.status = TrackStatus::kLost;
+    result.reason = reason;
+    result.world_from_cam = state_.has_trusted ? state_.last_trusted : state_.world_from_cam;
+    result.attitude = AttitudeFromCamFromWorld(result.world_from_cam.Inverse());
+    result.covariance = Matrix6::Zero();
+    result.matched.clear();
+    state_.status = TrackStatus::kLost;
+    ++state_.consecutive_lost;
+    ++state_.consecutive_rejected;
+    state_.previous_fused = false;
+    state_.last_motion = Rigid3();
+  };
+  auto lost = [&](const std::string& reason) {
+    set_lost(reason);
+    return finish();
+  };
+
+  // --- Input checks -----------------------------------------------------
+  if (auto why = Check()) return lost(*why);
+  if (!state_.initialized && !state_.global_pending) {
+    return lost("no initial pose: call Reset with the first pose, or ResetGlobal to localize from the image");
+  }
+  if (image.empty()) return lost("empty image");
+  if (image.cols != camera_.width || image.rows != camera_.height) {
+    return lost("image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                ", the camera expects " + std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
+  }
+  const cv::Mat gray = ToGray8(image);
+  if (gray.empty()) return lost("unsupported image type (" + std::to_string(image.channels()) + " channels)");
+
+  // --- Detection --------------------------------------------------------
+  const Clock::time_point t_detect = Clock::now();
+  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray), {}};
+  result.segments = static_cast<int>(evidence.segments.size());
   result.times.detect_ms = MsSince(t_detect);
-  if (segments.size() < 3) {
-    return lost("only " + std::to_string(segments.size()) + " segments detected (blank or featureless image?)");
+  if (evidence.segments.size() < 3) {
+    return lost("only " + std::to_string(evidence.segments.size()) +
+                " segments detected (blank or featureless image?)");
+  }
+  for (const MatchedEdge& m : state_.matched) evidence.previous[m.edge_id] = m.segment;
+
+  // Fills the result from an outcome (pose, matches, covariance).
+  auto fill_from = [&](const M4Outcome& e) {
+    result.world_from_cam = e.cam_from_world.Inverse();
+    result.attitude = AttitudeFromCamFromWorld(e.cam_from_world);
+    result.covariance = e.summary.covariance_valid ? e.summary.covariance : Matrix6::Zero();
+    result.mean_error_px = e.summary.mean_error_px;
+    result.visible_edges = e.visible;
+    result.m4_rounds = e.rounds;
+    result.matched.clear();
+    for (size_t i = 0; i < e.matches.size(); ++i) {
+      const M4Match& m = e.matches[i];
+      MatchedEdge me;
+      me.edge_id = m.edge_id;
+      if (m.edge_id >= 0 && m.edge_id < static_cast<int>(model_->edges.size())) {
+        me.point_i = model_->edges[m.edge_id].v1;
+        me.point_j = model_->edges[m.edge_id].v2;
+      }
+      me.segment = evidence.segments[m.segment_index];
+      me.residual_px = i < e.summary.residuals_px.size() ? e.summary.residuals_px[i] : 0.0;
+      result.matched.push_back(me);
+    }
+  };
+
+  // Global localization on this frame: adopts an OK answer as the new
+  // (unconfirmed) pose. Returns whether it did.
+  auto relocalize_here = [&](const std::string& why) {
+    const Clock::time_point t = Clock::now();
+    RelocalizeResult rr = GetRelocalizer().Run(evidence);
+    rr.time_ms = MsSince(t);
+    result.times.relocalize_ms += rr.time_ms;
+    result.relocalization = rr;
+    if (rr.status != RelocalizeStatus::kOk) {
+      result.reason += (result.reason.empty() ? "" : "; ") + std::string("global localization (") + why +
+                       "): " + ToString(rr.status) + ", " + rr.reason;
+      return false;
+    }
+    AcceptRelocalization(rr, state_.steps);
+    const M4Outcome e = RefineM4(evidence, rr.world_from_cam,
+                                 MakeM4RefineOptions(cfg, true, planar, motion_.up));
+    const bool refined = e.valid && e.matches.size() >= 3;
+    if (refined) {
+      fill_from(e);
+      state_.matched = result.matched;
+    } else {
+      result.world_from_cam = rr.world_from_cam;
+      result.attitude = AttitudeFromCamFromWorld(rr.world_from_cam.Inverse());
+      result.covariance = rr.covariance;
+    }
+    result.status = TrackStatus::kDegraded;
+    result.path = "global";
+    result.reason = "relocalized (" + why + "): confirming over the next " +
+                    std::to_string(state_.confirm_remaining) + " frames";
+    result.integrity.confirming = state_.confirm_remaining;
+    state_.status = TrackStatus::kDegraded;
+    return true;
+  };
+  auto maybe_relocalize = [&]() {
+    const RelocalizationOptions& ro = cfg.relocalization;
+    if (ro.mode == "off") return;
+    const bool lost_long = state_.consecutive_lost >= ro.after_lost_frames;
+    const bool rejected_long = state_.consecutive_rejected >= ro.after_rejected_frames;
+    if (!lost_long && !rejected_long) return;
+    if (ro.mode == "deferred") {
+      result.wants_relocalization = true;
+      return;
+    }
+    relocalize_here(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
+                              : std::to_string(state_.consecutive_rejected) + " frames not trusted");
+  };
+
+  // --- No pose yet: global localization ---------------------------------
+  if (state_.global_pending) {
+    const RelocalizationOptions& ro = cfg.relocalization;
+    if (ro.mode == "off") return lost("no pose, and relocalization is off");
+    if (ro.mode == "deferred") {
+      set_lost("no pose yet: localizing from the image");
+      result.wants_relocalization = true;
+      return finish();
+    }
+    set_lost("no pose yet");
+    result.reason.clear();
+    if (!relocalize_here("no prior pose")) {
+      const std::string why = result.reason;
+      set_lost("no pose yet: " + why);
+      --state_.consecutive_lost;  // counted once
+      --state_.consecutive_rejected;
+    }
+    return finish();
   }
 
-  // --- Shared pieces ----------------------------------------------------
-  std::map<int, Segment> previous_segments;
-  for (const MatchedEdge& m : state_.matched) previous_segments[m.edge_id] = m.segment;
-
-  VisibilityOptions vis_options;
-  M4MatchOptions m4_match;
-  m4_match.max_distance_px = cfg.m4.max_distance_px;
-  m4_match.max_angle_deg = cfg.m4.max_angle_deg;
-  m4_match.min_length_px = cfg.m4.min_length_px;
-  m4_match.min_overlap_fraction = cfg.m4.min_overlap_fraction;
-  m4_match.check_gradient = cfg.m4.check_gradient && !init;
-  m4_match.max_gradient_angle_deg = cfg.m3.match.max_gradient_angle_deg;
-  m4_match.max_gradient_magnitude_ratio = cfg.m3.match.max_gradient_magnitude_ratio;
-
-  LinePoseOptions m2;
-  m2.max_iterations = cfg.m4.iterations_per_round;
-  m2.loss = cfg.m4.loss;
-  m2.loss_scale_px = cfg.m4.loss_scale_px;
-  m2.planar = planar && cfg.m4.planar && !init;
-  m2.up = motion_.up;
-
+  // --- M4 from the prediction, M3 when that fails ------------------------
+  M4RefineOptions m4 = MakeM4RefineOptions(cfg, init, planar, motion_.up, widen);
+  M4RefineOptions m4_prior = m4;
+  if (icfg.enabled && icfg.odometry_prior && from_odometry) {
+    m4_prior.m2.prior = PosePrior{predicted, filter_.ActiveCovariance(), icfg.prior_pixel_sigma};
+  }
   double m4_ms = 0;
-  auto run_m4 = [&](const Rigid3& world_from_cam_start, double distance_scale) {
-    const Clock::time_point t = Clock::now();
-    Evaluated e;
-    M4LoopOptions loop;
-    loop.max_distance_px = cfg.m4.max_distance_px * distance_scale;
-    loop.coarse_distance_scale = cfg.m4.coarse_distance_scale;
-    loop.max_rounds = cfg.m4.max_rounds;
-    loop.min_matches = std::max(3, cfg.status.min_matches_tracked);
-    int visible_count = 0;
-    auto match = [&](const Rigid3& cam_from_world, double threshold) {
-      M4MatchOptions o = m4_match;
-      o.max_distance_px = threshold;
-      const std::vector<VisibleEdge> visible = VisibleEdges(*model_, camera_, cam_from_world, vis_options);
-      std::vector<int> ids;
-      for (const auto& v : visible) ids.push_back(v.edge_id);
-      std::sort(ids.begin(), ids.end());
-      visible_count = static_cast<int>(std::unique(ids.begin(), ids.end()) - ids.begin());
-      return MatchM4(visible, segments, previous_segments, o);
-    };
-    auto solve = [&](const std::vector<M4Match>& matches, const Rigid3& start, bool final_round) {
-      std::vector<LineMatch> lines;
-      lines.reserve(matches.size());
-      for (const auto& m : matches) lines.push_back(m.match);
-      LinePoseOptions o = m2;
-      o.compute_covariance = final_round;
-      return EstimateLinePose(lines, camera_, start, o);
-    };
-    M4LoopResult r = RunM4Loop(world_from_cam_start.Inverse(), match, solve, loop);
-    if (r.ok && cfg.m4.reject_residual_px > 0 &&
-        r.summary.residuals_px.size() == r.matches.size() && !r.matches.empty()) {
-      std::vector<double> sorted = r.summary.residuals_px;
-      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-      const double limit =
-          std::max(cfg.m4.reject_residual_px, cfg.m4.reject_median_scale * sorted[sorted.size() / 2]);
-      std::vector<M4Match> kept;
-      for (size_t i = 0; i < r.matches.size(); ++i) {
-        if (r.summary.residuals_px[i] <= limit) kept.push_back(r.matches[i]);
-      }
-      if (kept.size() < r.matches.size() && static_cast<int>(kept.size()) >= loop.min_matches) {
-        r.summary = solve(kept, r.cam_from_world, true);
-        if (r.summary.cam_from_world.IsFinite()) r.cam_from_world = r.summary.cam_from_world;
-        r.matches = std::move(kept);
-      }
-    }
-    e.rounds = r.rounds;
-    e.visible = visible_count;
-    if (!r.ok || r.matches.empty() || !r.cam_from_world.IsFinite()) {
-      e.failure = r.message.empty() ? "M4 found no pose" : r.message;
-    } else {
-      e.valid = true;
-      e.cam_from_world = r.cam_from_world;
-      e.matches = r.matches;
-      e.summary = r.summary;
-    }
-    m4_ms += MsSince(t);
+  auto run_m4 = [&](const Rigid3& start, const M4RefineOptions& o) {
+    M4Outcome e = RefineM4(evidence, start, o);
+    m4_ms += e.time_ms;
     return e;
   };
-
-  // How an M4 outcome stands against the status thresholds and the bounds.
-  struct Judgement {
-    TrackStatus status = TrackStatus::kLost;
-    std::string reason;
+  auto judge = [&](const M4Outcome& e) {
+    return JudgeBasic(e, cfg.status, !init, previous, motion_, bounds, widen);
   };
-  auto judge = [&](const Evaluated& e) {
-    Judgement j;
-    if (!e.valid) {
-      j.reason = e.failure;
-      return j;
-    }
-    const int n = static_cast<int>(e.matches.size());
-    const double err = e.summary.mean_error_px;
-    if (!std::isfinite(err)) {
-      j.reason = "M2 error is not finite";
-      return j;
-    }
-    if (!init) {
-      std::string why;
-      const MotionParams mp =
-          DecomposeMotion(previous, e.cam_from_world.Inverse(), motion_.model, motion_.up);
-      if (!WithinBounds(mp, bounds, widen, &why)) {
-        j.reason = "motion out of bounds: " + why;
-        return j;
-      }
-    }
-    if (n < cfg.status.min_matches_tracked || err > cfg.status.max_error_tracked_px) {
-      j.reason = std::to_string(n) + " matches, mean error " + Format("%.2f px", err) +
-                 (err > cfg.status.max_error_tracked_px
-                      ? Format(" > %.2f", cfg.status.max_error_tracked_px)
-                      : " (need " + std::to_string(cfg.status.min_matches_tracked) + " matches)");
-      return j;
-    }
-    // "Few" matches: below min_matches_ok, unless most visible edges matched
-    // (a small object shows few edges at all).
-    const bool few = n < cfg.status.min_matches_ok && n < cfg.status.min_matched_fraction_ok * e.visible;
-    if (few || err > cfg.status.max_error_ok_px) {
-      j.status = TrackStatus::kDegraded;
-      j.reason = std::to_string(n) + " matches of " + std::to_string(e.visible) +
-                 " visible edges, mean error " + Format("%.2f px", err) +
-                 (err > cfg.status.max_error_ok_px ? Format(" > %.2f", cfg.status.max_error_ok_px)
-                                                   : std::string(""));
-      return j;
-    }
-    j.status = TrackStatus::kOk;
-    return j;
+  auto innovation = [&](const M4Outcome& e) {
+    if (!e.valid) return std::numeric_limits<double>::infinity();
+    return filter_.Innovation(e.cam_from_world.Inverse(), ImageCovariance(e, icfg.pixel_sigma_floor));
   };
+  const double gate = filter_.InnovationGate(icfg.innovation_gate_z);
+  auto consistent = [&](double nu) { return init || !icfg.enabled || !(nu > gate); };
 
-  // --- M3: candidates, triplets, M1, filters, vote ------------------------
-  auto run_m3 = [&](std::optional<Rigid3>* peak_pose) {
-    const Clock::time_point t = Clock::now();
-    const Rigid3 cam_from_world_pred = predicted.Inverse();
-    const std::vector<VisibleEdge> visible = VisibleEdges(*model_, camera_, cam_from_world_pred, vis_options);
-    std::vector<PreviousMatch> prev;
-    for (const MatchedEdge& m : state_.matched) prev.push_back({m.edge_id, m.segment});
-    std::vector<std::vector<M3Candidate>> cands = FindM3Candidates(visible, segments, prev, cfg.m3.match);
-    if (static_cast<int>(cands.size()) > cfg.m3.max_edges) cands.resize(cfg.m3.max_edges);
-    for (const auto& c : cands) result.m3_candidates += static_cast<int>(c.size());
-
-    // Translation cells scale with the scene (see bin_translation_depth_fraction).
-    double bin_t = cfg.m3.bin_translation_m;
-    if (cfg.m3.bin_translation_depth_fraction > 0 && !visible.empty()) {
-      std::vector<double> depths;
-      for (const auto& v : visible) {
-        depths.push_back((cam_from_world_pred * v.P1).z());
-        depths.push_back((cam_from_world_pred * v.P2).z());
-      }
-      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-      const double median = depths[depths.size() / 2];
-      if (median > 0) bin_t = std::min(bin_t, cfg.m3.bin_translation_depth_fraction * median);
-    }
-    const double ba = cfg.m3.bin_angle_deg;
-    PoseAccumulator acc(planar ? std::vector<int>{1, 3, 5} : std::vector<int>{0, 1, 2, 3, 4, 5},
-                        {ba, ba, ba, bin_t, bin_t, bin_t});
-
-    // Triplets of distinct edges and their candidates, best total score first.
-    struct Triplet {
-      std::array<const M3Candidate*, 3> c;
-      double score;
-    };
-    std::vector<Triplet> triplets;
-    const int ne = static_cast<int>(cands.size());
-    // M1 is degenerate only when all three model lines are parallel (one
-    // parallel pair has its own closed form): skip those edge triplets before
-    // expanding their candidates.
-    std::vector<Vector3> dir(ne);
-    for (int a = 0; a < ne; ++a) {
-      dir[a] = (cands[a].front().match.P2 - cands[a].front().match.P1).normalized();
-    }
-    const double sin_min = std::sin(Deg2Rad(cfg.m3.min_line_angle_deg));
-    auto parallel = [&](int a, int b) { return dir[a].cross(dir[b]).norm() < sin_min; };
-    for (int a = 0; a < ne; ++a)
-      for (int b = a + 1; b < ne; ++b) {
-        for (int c = b + 1; c < ne; ++c) {
-          if (parallel(a, b) && parallel(a, c)) continue;
-          for (const auto& ca : cands[a])
-            for (const auto& cb : cands[b])
-              for (const auto& cc : cands[c])
-                triplets.push_back({{&ca, &cb, &cc}, ca.score + cb.score + cc.score});
-        }
-      }
-    std::sort(triplets.begin(), triplets.end(),
-              [](const Triplet& x, const Triplet& y) { return x.score > y.score; });
-
-    P3LFilterOptions filters;
-    std::vector<Rigid3> solutions;
-    std::vector<Rigid3> voted;  // world_from_cam of each vote, by tag
-    int solved = 0;
-    for (const Triplet& tr : triplets) {
-      if (solved >= cfg.m3.max_triplets) break;
-      std::array<LineMatch, 3> lines{tr.c[0]->match, tr.c[1]->match, tr.c[2]->match};
-      // Degenerate: a segment used twice, or image lines (nearly) concurrent,
-      // which leaves the translation undetermined (three edges of a corner).
-      if (tr.c[0]->segment_index == tr.c[1]->segment_index ||
-          tr.c[0]->segment_index == tr.c[2]->segment_index ||
-          tr.c[1]->segment_index == tr.c[2]->segment_index) {
-        continue;
-      }
-      const P3LProblem problem = MakeP3LProblem(camera_, lines);
-      const double triple = std::abs(problem.plane_normals[0].dot(
-          problem.plane_normals[1].cross(problem.plane_normals[2])));
-      if (triple < cfg.m3.min_plane_triple_product) continue;
-      ++solved;
-      const int n = SolveP3L(problem, &solutions);
-      if (n <= 0) continue;
-      for (const Rigid3& cam_from_world : solutions) {
-        if (!cam_from_world.IsFinite()) continue;
-        if (!PassesP3LFilters(camera_, cam_from_world, lines, filters)) continue;
-        const Rigid3 world_from_cam = cam_from_world.Inverse();
-        const MotionParams from_prev = DecomposeMotion(previous, world_from_cam, motion_.model, motion_.up);
-        if (!WithinBounds(from_prev, bounds, widen)) continue;
-        const MotionParams from_pred = DecomposeMotion(predicted, world_from_cam, motion_.model, motion_.up);
-        if (acc.Add(from_pred.AsArray(), static_cast<int>(voted.size()))) {
-          voted.push_back(world_from_cam);
-          ++result.m3_solutions;
-        }
-      }
-      if (solved % 8 == 0 && acc.HasClearPeak(cfg.m3.early_stop_votes, cfg.m3.early_stop_ratio)) break;
-    }
-    result.m3_triplets = solved;
-    const PoseAccumulator::Peak peak = acc.FindPeak();
-    if (peak.valid) {
-      result.accumulator_peak = peak.votes;
-      MotionParams p;
-      p.rx_deg = peak.mean[0];
-      p.ry_deg = peak.mean[1];
-      p.rz_deg = peak.mean[2];
-      p.tx = peak.mean[3];
-      p.ty = peak.mean[4];
-      p.tz = peak.mean[5];
-      *peak_pose = ComposeMotion(predicted, p, motion_.model, motion_.up);
-    }
-    result.times.m3_ms += MsSince(t);
-  };
-
-  // --- Strategy -----------------------------------------------------------
-  Evaluated chosen;
-  Judgement verdict;
+  M4Outcome chosen;
+  BasicVerdict verdict;
+  M3SearchResult m3;
+  bool m3_ran = false;
+  M4Outcome other;  // the other path's outcome, a rival when distinct
   if (init) {
     result.path = "init";
-    chosen = run_m4(previous, 1.0);
+    chosen = run_m4(predicted, m4);
     verdict = judge(chosen);
   } else {
     const bool prediction_first = cfg.strategy == "prediction-first";
     bool done = false;
-    Evaluated from_prediction;
-    Judgement pred_verdict;
+    M4Outcome from_prediction;
+    BasicVerdict pred_verdict;
     if (prediction_first) {
-      from_prediction = run_m4(predicted, widen);
+      from_prediction = run_m4(predicted, m4_prior);
       pred_verdict = judge(from_prediction);
-      if (pred_verdict.status == TrackStatus::kOk) {
-        chosen = from_prediction;
+      if (pred_verdict.status == TrackStatus::kOk && consistent(innovation(from_prediction))) {
+        chosen = std::move(from_prediction);
         verdict = pred_verdict;
         result.path = "prediction";
         done = true;
       }
     }
     if (!done) {
-      std::optional<Rigid3> peak_pose;
-      run_m3(&peak_pose);
+      std::vector<PreviousMatch> prev;
+      for (const MatchedEdge& me : state_.matched) prev.push_back({me.edge_id, me.segment});
+      m3 = SearchM3(evidence, prev, previous, predicted, motion_.model, motion_.up, cfg.m3, widen);
+      m3_ran = true;
+      result.m3_candidates = m3.candidates;
+      result.m3_triplets = m3.triplets;
+      result.m3_solutions = m3.solutions;
+      result.accumulator_peak = m3.peak_votes;
+      result.times.m3_ms += m3.time_ms;
       result.path = prediction_first ? "prediction+m3" : "m3";
-      Evaluated from_m3;
-      Judgement m3_verdict;
-      if (peak_pose) {
-        from_m3 = run_m4(*peak_pose, widen);
+      M4Outcome from_m3;
+      BasicVerdict m3_verdict;
+      if (m3.peak) {
+        from_m3 = run_m4(*m3.peak, m4);
         m3_verdict = judge(from_m3);
       } else {
-        m3_verdict.reason = "M3: no consistent M1 solution (" + std::to_string(result.m3_candidates) +
-                            " candidates, " + std::to_string(result.m3_triplets) + " triplets)";
+        m3_verdict.reason = "M3: no consistent M1 solution (" + std::to_string(m3.candidates) + " candidates, " +
+                            std::to_string(m3.triplets) + " triplets)";
       }
-      if (!prediction_first) {  // the paper's path; M4 from the prediction only as a fallback
-        if (m3_verdict.status == TrackStatus::kLost) {
-          from_prediction = run_m4(predicted, widen);
-          pred_verdict = judge(from_prediction);
-        }
+      if (!prediction_first && m3_verdict.status == TrackStatus::kLost) {
+        // The paper's path; M4 from the prediction only as a fallback.
+        from_prediction = run_m4(predicted, m4_prior);
+        pred_verdict = judge(from_prediction);
       }
-      // The better of the two outcomes: status first, then matches, then error.
-      auto rank = [](const Judgement& j, const Evaluated& e) {
-        const int s = j.status == TrackStatus::kOk ? 2 : j.status == TrackStatus::kDegraded ? 1 : 0;
-        return std::make_tuple(s, static_cast<int>(e.matches.size()), -e.summary.mean_error_px);
-      };
-      const bool m3_ran_m4 = peak_pose.has_value();
       const bool pred_ran = prediction_first || m3_verdict.status == TrackStatus::kLost;
-      if (m3_ran_m4 && (!pred_ran || rank(m3_verdict, from_m3) >= rank(pred_verdict, from_prediction))) {
-        chosen = from_m3;
+      // The better outcome: status first, then consistency with the
+      // prediction, then the image length explained.
+      auto rank = [&](const BasicVerdict& j, const M4Outcome& e) {
+        return std::make_tuple(Rank(j.status), consistent(innovation(e)) ? 1 : 0, e.support_px);
+      };
+      if (m3.peak && (!pred_ran || rank(m3_verdict, from_m3) >= rank(pred_verdict, from_prediction))) {
+        chosen = std::move(from_m3);
         verdict = m3_verdict;
+        if (pred_ran) other = std::move(from_prediction);
       } else {
-        chosen = from_prediction;
+        chosen = std::move(from_prediction);
         verdict = pred_verdict;
+        if (m3.peak) other = std::move(from_m3);
         if (!prediction_first) result.path = "m3+prediction";
         if (verdict.status == TrackStatus::kLost && !m3_verdict.reason.empty()) {
           verdict.reason = m3_verdict.reason + "; from the prediction: " + pred_verdict.reason;
@@ -503,43 +579,191 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry) {
   result.m4_rounds = chosen.rounds;
 
   if (verdict.status == TrackStatus::kLost) {
-    return lost(verdict.reason.empty() ? "no consistent pose" : verdict.reason);
+    set_lost(verdict.reason.empty() ? "no consistent pose" : verdict.reason);
+    // The belief moved by the odometry is the next frame's prediction.
+    maybe_relocalize();
+    return finish();
   }
 
-  // --- Success: fill the result and the state ------------------------------
-  const Rigid3 world_from_cam = chosen.cam_from_world.Inverse();
-  result.status = verdict.status;
-  result.reason = verdict.reason;
-  if (!notes.empty()) {
-    for (const auto& n : notes) result.reason += (result.reason.empty() ? "" : "; ") + n;
-    if (result.status == TrackStatus::kOk) result.status = TrackStatus::kDegraded;
-  }
-  result.world_from_cam = world_from_cam;
-  result.attitude = AttitudeFromCamFromWorld(chosen.cam_from_world);
-  if (chosen.summary.covariance_valid) result.covariance = chosen.summary.covariance;
-  result.mean_error_px = chosen.summary.mean_error_px;
-  result.visible_edges = chosen.visible;
-  for (size_t i = 0; i < chosen.matches.size(); ++i) {
-    const M4Match& m = chosen.matches[i];
-    MatchedEdge e;
-    e.edge_id = m.edge_id;
-    if (m.edge_id >= 0 && m.edge_id < static_cast<int>(model_->edges.size())) {
-      e.point_i = model_->edges[m.edge_id].v1;
-      e.point_j = model_->edges[m.edge_id].v2;
+  // --- Integrity ---------------------------------------------------------
+  const Clock::time_point t_integrity = Clock::now();
+  IntegrityFigures& fig = result.integrity;
+  fig.innovation_gate = init ? IntegrityFigures::kNaN : gate;
+  Matrix6 image_cov = ImageCovariance(chosen, icfg.pixel_sigma_floor);
+  double nu = init ? IntegrityFigures::kNaN : innovation(chosen);
+
+  // Rivals: other poses that explain the image about as well.
+  struct Rival {
+    M4Outcome outcome;
+    double innovation = 0;
+  };
+  std::vector<Rival> rivals;
+  const double m4_before_rivals = m4_ms;
+  if (icfg.enabled && consistent(nu)) {
+    const Rigid3 est = chosen.cam_from_world.Inverse();
+    auto add_rival = [&](M4Outcome e) {
+      if (!e.valid || judge(e).status == TrackStatus::kLost) return;
+      const Rigid3 pose = e.cam_from_world.Inverse();
+      if (!Distinct(pose, est, icfg.rival_min_distance_m, icfg.rival_min_angle_deg)) return;
+      for (const Rival& r : rivals) {
+        if (!Distinct(pose, r.outcome.cam_from_world.Inverse(), icfg.rival_min_distance_m,
+                      icfg.rival_min_angle_deg)) {
+          return;
+        }
+      }
+      const double nu_r = init ? IntegrityFigures::kNaN : innovation(e);
+      rivals.push_back({std::move(e), nu_r});
+    };
+    add_rival(std::move(other));
+    if (m3_ran && m3.runner_up && m3.runner_up_votes * 2 >= m3.peak_votes) {
+      ++fig.rivals_checked;
+      add_rival(run_m4(*m3.runner_up, m4));
     }
-    e.segment = segments[m.segment_index];
-    e.residual_px = i < chosen.summary.residuals_px.size() ? chosen.summary.residuals_px[i] : 0.0;
-    result.matched.push_back(e);
+    // Shifts along the model's repetition that the prediction cannot exclude.
+    const Matrix3 pos_cov = predicted_covariance.block<3, 3>(0, 0);
+    for (const StructurePeriod& p : periods_) {
+      const double length = p.shift.norm();
+      const Vector3 dir = p.shift / length;
+      const double sigma_along = std::sqrt(std::max(0.0, dir.dot(pos_cov * dir)));
+      if (!init && gate * sigma_along < icfg.period_check_fraction * length) continue;
+      for (const double sign : {1.0, -1.0}) {
+        Rigid3 start = est;
+        start.translation += sign * p.shift;
+        ++fig.rivals_checked;
+        add_rival(run_m4(start, m4));
+      }
+    }
   }
-  state_.last_motion = init ? Rigid3() : previous.Inverse() * world_from_cam;
-  state_.world_from_cam = world_from_cam;
-  state_.matched = result.matched;
+  // A rival that the prediction accepts and that explains more of the image
+  // than the estimate wins; the estimate becomes its rival.
+  for (Rival& r : rivals) {
+    if (consistent(r.innovation) && r.outcome.support_px > chosen.support_px * 1.02) {
+      const BasicVerdict rv = judge(r.outcome);
+      if (Rank(rv.status) >= Rank(verdict.status)) {
+        std::swap(chosen, r.outcome);
+        std::swap(nu, r.innovation);
+        verdict = rv;
+        image_cov = ImageCovariance(chosen, icfg.pixel_sigma_floor);
+      }
+    }
+  }
+  const Rigid3 estimate = chosen.cam_from_world.Inverse();
+  bool ambiguous = false;
+  {
+    double best_ratio = -1;
+    for (const Rival& r : rivals) {
+      const double ratio = chosen.support_px > 0 ? r.outcome.support_px / chosen.support_px : 0.0;
+      const bool excluded = !consistent(r.innovation);
+      // The strongest rival the prediction does not exclude decides; else the strongest.
+      const bool better = best_ratio < 0 || (fig.rival_excluded && !excluded) ||
+                          (fig.rival_excluded == excluded && ratio > best_ratio);
+      if (better) {
+        best_ratio = ratio;
+        fig.rival_ratio = ratio;
+        const Rigid3 pose = r.outcome.cam_from_world.Inverse();
+        fig.rival_distance_m = PositionDistance(pose, estimate);
+        fig.rival_angle_deg = RotationDistanceDeg(pose, estimate);
+        fig.rival_excluded = excluded;
+      }
+    }
+    ambiguous = best_ratio >= icfg.rival_ratio && !fig.rival_excluded;
+  }
+  fig.innovation_sigma = nu;
+  fig.support_px = chosen.support_px;
+  fig.coverage = chosen.coverage;
+  fig.spread = chosen.spread;
+  fig.image_position_sigma_m = filter_.PositionSigma(image_cov);
+  fig.image_rotation_sigma_deg = filter_.RotationSigmaDeg(image_cov);
+  const bool is_consistent = consistent(nu);
+  const bool fuse = is_consistent && !ambiguous;
+  MotionFilter fused = filter_;
+  if (fuse) {
+    const Rigid3 previous_fused = previous;
+    fused.Fuse(estimate, image_cov, state_.previous_fused && !init ? step_motion : std::nullopt,
+               state_.previous_fused && !init ? &previous_fused : nullptr);
+    fig.position_sigma_m = fused.PositionSigma();
+    fig.rotation_sigma_deg = fused.RotationSigmaDeg();
+  } else {
+    fig.position_sigma_m = filter_.PositionSigma();
+    fig.rotation_sigma_deg = filter_.RotationSigmaDeg();
+  }
+  fig.fused = fuse;
+
+  // --- The verdict --------------------------------------------------------
+  std::string reasons;
+  if (verdict.status == TrackStatus::kDegraded) AddReason(&reasons, verdict.reason);
+  if (icfg.enabled) {
+    if (!is_consistent) {
+      AddReason(&reasons, std::string("inconsistent with the ") + (from_odometry ? "odometry" : "motion model") +
+                              Format(": %.1f sigma > %.1f (the image puts the camera %.2f m and %.1f deg from "
+                                     "the prediction)",
+                                     nu, gate, PositionDistance(estimate, predicted),
+                                     RotationDistanceDeg(estimate, predicted)));
+    }
+    if (ambiguous) {
+      AddReason(&reasons, Format("ambiguous: a pose %.2f m and %.1f deg away explains %.0f%% as much of the image",
+                                 fig.rival_distance_m, fig.rival_angle_deg, 100 * fig.rival_ratio));
+    }
+    if (fuse && (fig.position_sigma_m > icfg.max_position_sigma_m ||
+                 fig.rotation_sigma_deg > icfg.max_rotation_sigma_deg)) {
+      AddReason(&reasons, Format("uncertain: sigma %.3f m, %.2f deg (OK needs <= %.3f m, %.2f deg)",
+                                 fig.position_sigma_m, fig.rotation_sigma_deg, icfg.max_position_sigma_m,
+                                 icfg.max_rotation_sigma_deg));
+    }
+    if (chosen.coverage < icfg.min_coverage_ok) {
+      AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,
+                                 100 * icfg.min_coverage_ok));
+    }
+    if (chosen.spread < icfg.min_spread_ok) {
+      AddReason(&reasons, Format("matches reach %.0f%% of the image the model covers (OK needs %.0f%%)",
+                                 100 * chosen.spread, 100 * icfg.min_spread_ok));
+    }
+  }
+  for (const std::string& n : notes) AddReason(&reasons, n);
+  if (fuse && state_.confirm_remaining > 0) {
+    --state_.confirm_remaining;
+    if (state_.confirm_remaining > 0) {
+      AddReason(&reasons, "relocalized: confirming, " + std::to_string(state_.confirm_remaining) +
+                              " more consistent frames needed");
+    }
+  }
+  fig.confirming = state_.confirm_remaining;
+  result.times.integrity_ms = MsSince(t_integrity) - (m4_ms - m4_before_rivals);
+  result.times.m4_ms = m4_ms;
+
+  // --- State ---------------------------------------------------------------
+  if (fuse) {
+    fill_from(chosen);
+    result.status = reasons.empty() ? TrackStatus::kOk : TrackStatus::kDegraded;
+    result.reason = reasons;
+    filter_ = fused;
+    state_.last_motion = init ? Rigid3() : previous.Inverse() * estimate;
+    state_.world_from_cam = estimate;
+    state_.matched = result.matched;
+    state_.previous_fused = true;
+    state_.consecutive_rejected = 0;
+    if (result.status == TrackStatus::kOk) {
+      state_.has_trusted = true;
+      state_.last_trusted = estimate;
+      state_.last_trusted_step = state_.steps;
+      state_.last_trusted_time = timestamp;
+    }
+  } else {
+    // Rejected: the image's best pose is reported, DEGRADED with the reason,
+    // but the track goes on from the prediction (the belief), which the next
+    // frame is predicted from; a run of rejections calls for relocalization.
+    fill_from(chosen);
+    result.status = TrackStatus::kDegraded;
+    result.reason = reasons;
+    state_.last_motion = Rigid3();
+    state_.previous_fused = false;
+    ++state_.consecutive_rejected;
+  }
   state_.status = result.status;
   state_.consecutive_lost = 0;
   state_.reset_pending = false;
-  remember_odometry();
-  result.times.total_ms = MsSince(t_start);
-  return result;
+  if (!fuse) maybe_relocalize();
+  return finish();
 }
 
 }  // namespace ulysse

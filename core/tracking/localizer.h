@@ -1,7 +1,12 @@
 #pragma once
 // One robot's tracker: model, camera, configuration and the state carried from
-// one step to the next. step(image, odometry) predicts the pose, matches model
-// edges to image segments (M3 and/or M4) and refines the pose (M2).
+// one step to the next. Step(image, odometry) predicts the pose, matches model
+// edges to image segments (M3 and/or M4), refines the pose (M2), and decides
+// from the integrity figures whether the pose is OK (docs/architecture.md,
+// "Integrity"). It finds itself again by global localization when it is lost
+// or when its estimates keep failing the checks.
+#include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,30 +20,20 @@
 #include "core/geometry/camera.h"
 #include "core/io/sequence.h"
 #include "core/scene/site_model.h"
+#include "core/scene/structure_periods.h"
+#include "core/tracking/motion_filter.h"
+#include "core/tracking/motion_spec.h"
+#include "core/tracking/relocalizer.h"
 #include "core/tracking/tracker_config.h"
 
 namespace ulysse {
 
+// OK: the pose is within the documented bound (5 cm, 1 deg at site scale):
+//     every integrity figure agrees. DEGRADED: a pose, but one figure says it
+//     may be outside the bound (reason says which). LOST: no pose; the result
+//     carries the last trusted pose and its age.
 enum class TrackStatus { kOk, kDegraded, kLost };
 const char* ToString(TrackStatus status);
-
-// How the robot moves and carries its camera.
-struct MotionSpec {
-  MotionModel model = MotionModel::kPlanar;
-  Vector3 up = Vector3::UnitY();  // world up axis
-  Rigid3 robot_from_cam;          // camera-in-robot transform (default identity)
-};
-
-// Odometry of one frame: none, the robot's absolute pose in the (drifting)
-// odometry frame, or the robot's motion since the previous frame.
-struct Odometry {
-  enum class Kind { kNone, kAbsolute, kRelative };
-  Kind kind = Kind::kNone;
-  Rigid3 pose;  // kAbsolute: odom_from_robot; kRelative: prev_robot_from_robot
-  static Odometry None() { return {}; }
-  static Odometry Absolute(const Rigid3& odom_from_robot) { return {Kind::kAbsolute, odom_from_robot}; }
-  static Odometry Relative(const Rigid3& prev_from_cur) { return {Kind::kRelative, prev_from_cur}; }
-};
 
 struct MatchedEdge {
   int edge_id = -1;
@@ -49,12 +44,44 @@ struct MatchedEdge {
 
 struct StageTimes {
   double detect_ms = 0, m3_ms = 0, m4_ms = 0, total_ms = 0;
+  double integrity_ms = 0;   // the checks (rivals, filter), included in total
+  double relocalize_ms = 0;  // global localization, included in total
+};
+
+// The figures that decided the status; NaN when they do not apply.
+struct IntegrityFigures {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  // Consistency with the prediction (odometry, or constant velocity):
+  // Mahalanobis distance of the estimate from the prediction, and its gate.
+  double innovation_sigma = kNaN;
+  double innovation_gate = kNaN;
+  bool from_odometry = false;       // the prediction came from the odometry
+  // One-sigma uncertainty of the pose: the image alone, and fused with the
+  // prediction (what OK is judged on).
+  double image_position_sigma_m = kNaN, image_rotation_sigma_deg = kNaN;
+  double position_sigma_m = kNaN, rotation_sigma_deg = kNaN;
+  double coverage = kNaN;           // matched / visible model edges
+  double spread = kNaN;             // image cells reached by matches / by visible edges
+  double support_px = kNaN;         // image length the matches explain
+  // The best rival: its support over the estimate's, its distance, whether
+  // the prediction excludes it.
+  double rival_ratio = kNaN;
+  double rival_distance_m = kNaN;
+  double rival_angle_deg = kNaN;
+  bool rival_excluded = false;
+  int rivals_checked = 0;
+  // Odometry calibration (true / odometry motion).
+  double odometry_scale = kNaN, odometry_rotation_scale = kNaN;
+  bool fused = false;               // the estimate was accepted into the track
+  int confirming = 0;               // frames still needed to confirm a relocalization
 };
 
 struct StepResult {
   TrackStatus status = TrackStatus::kLost;
   std::string reason;               // why DEGRADED or LOST; empty when OK
-  Rigid3 world_from_cam;            // the step's pose (the prediction when LOST)
+  // The step's pose: the image's estimate (also when the checks refused it:
+  // DEGRADED, integrity.fused false); LOST: the last trusted pose.
+  Rigid3 world_from_cam;
   Attitude attitude;                // of cam_from_world, the paper's parameters
   Matrix6 covariance = Matrix6::Zero();  // world_from_cam, ROS order
   std::vector<MatchedEdge> matched;
@@ -63,9 +90,29 @@ struct StepResult {
   int visible_edges = 0;            // model edges visible at the final pose
   int m3_candidates = 0, m3_triplets = 0, m3_solutions = 0;
   int accumulator_peak = 0;         // votes of the winning cell (0: M3 did not run)
-  std::string path;                 // "init", "prediction", "m3", "prediction+m3"
+  // "init", "prediction", "m3", "prediction+m3", "m3+prediction", "global"
+  std::string path;
   int m4_rounds = 0;
   StageTimes times;
+  IntegrityFigures integrity;
+  // The last pose an OK frame gave, and its age (frames; seconds when the
+  // frames have timestamps). Set on every result once there is one.
+  bool has_last_trusted = false;
+  Rigid3 last_trusted_world_from_cam;
+  long long last_trusted_age_frames = 0;
+  double last_trusted_age_s = IntegrityFigures::kNaN;
+  // Global localization on this frame (path "global"), or, in deferred mode,
+  // the wish that the caller run it (Localizer::Relocalize).
+  bool wants_relocalization = false;
+  std::optional<RelocalizeResult> relocalization;
+};
+
+// The odometry's motion of one step, kept for a while so that a deferred
+// relocalization of an earlier frame can be brought to the present.
+struct StepMotion {
+  long long step = 0;
+  bool has_odometry = false;
+  Rigid3 prev_robot_from_robot;
 };
 
 // Everything a step needs from the past; what a server persists to resume a
@@ -73,13 +120,24 @@ struct StepResult {
 struct LocalizerState {
   bool initialized = false;
   bool reset_pending = false;           // the next step is "init": M4 from world_from_cam
-  Rigid3 world_from_cam;
+  Rigid3 world_from_cam;                // the last estimate accepted into the track
   TrackStatus status = TrackStatus::kOk;
-  std::vector<MatchedEdge> matched;     // of the last step, for M3's candidates and gradients
+  std::vector<MatchedEdge> matched;     // of the last accepted step, for M3's candidates and gradients
   std::optional<Rigid3> last_odom_from_robot;  // last absolute odometry seen
   Rigid3 last_motion;                   // prev_cam_from_cam of the last step (constant velocity)
   int consecutive_lost = 0;
   long long steps = 0;
+  // Integrity.
+  MotionFilterState filter;             // the belief: prediction and its uncertainty
+  bool previous_fused = false;          // the last step's estimate was accepted (odometry calibration)
+  bool has_trusted = false;
+  Rigid3 last_trusted;                  // world_from_cam of the last OK frame
+  long long last_trusted_step = 0;
+  double last_trusted_time = IntegrityFigures::kNaN;
+  int consecutive_rejected = 0;         // estimates refused by the checks in a row
+  int confirm_remaining = 0;            // consistent frames still needed after a relocalization
+  bool global_pending = false;          // no pose: localize from the image (init global)
+  std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
 };
 
 class Localizer {
@@ -95,26 +153,50 @@ class Localizer {
   // Sets the pose of the next frame (initial pose, or an operator's reset). The
   // next Step runs M4 from it without prediction and without M3.
   void Reset(const Rigid3& world_from_cam);
+  // No pose: the next frames localize from the image alone (global
+  // localization) until one is found. `level` gives a planar robot's camera
+  // height and tilt (else: the mount of SetCameraLevel, if any).
+  void ResetGlobal();
+  // The camera's height and tilt for planar global localization.
+  void SetCameraLevel(const CameraLevel& level);
 
   // One frame. Bad content (empty, wrong size, NaN odometry) never throws:
   // it returns LOST or DEGRADED with a reason, and the next frame goes on.
-  StepResult Step(const cv::Mat& image, const Odometry& odometry);
+  // `timestamp` (seconds) only dates the last trusted pose.
+  StepResult Step(const cv::Mat& image, const Odometry& odometry,
+                  double timestamp = IntegrityFigures::kNaN);
+
+  // Global localization of one image; changes nothing (thread-safe with
+  // respect to Step on the same object only if the caller serializes them).
+  RelocalizeResult Relocalize(const cv::Mat& image) const;
+  // Hands over a relocalization of the frame processed by step `at_step`
+  // (StepResult of that frame: state().steps then): if OK, the next Step
+  // starts from it, moved by the odometry since, and confirms it.
+  void AcceptRelocalization(const RelocalizeResult& result, long long at_step);
 
   const LocalizerState& state() const { return state_; }
-  void Restore(const LocalizerState& state) { state_ = state; }
+  void Restore(const LocalizerState& state);
   const SiteModel& model() const { return *model_; }
   const Camera& camera() const { return camera_; }
   const TrackerConfig& config() const { return config_; }
   const MotionSpec& motion() const { return motion_; }
+  const std::vector<StructurePeriod>& periods() const { return periods_; }
 
  private:
+  std::vector<Segment> DetectSegments(const cv::Mat& gray) const;
+  const Relocalizer& GetRelocalizer() const;
+
   std::shared_ptr<const SiteModel> model_;
   Camera camera_;
   TrackerConfig config_;
   MotionSpec motion_;
   LocalizerState state_;
+  MotionFilter filter_;
+  std::optional<CameraLevel> level_;
+  std::vector<StructurePeriod> periods_;
   std::shared_ptr<const SegmentDetector> detector_;  // null when the config names none known
   std::string detector_error_;
+  mutable std::shared_ptr<const Relocalizer> relocalizer_;  // built on first use
 };
 
 }  // namespace ulysse

@@ -212,10 +212,51 @@ const std::vector<Field>& Fields() {
     f.push_back(Int("status.min_matches_ok", ULYSSE_REF(int, status.min_matches_ok), 0));
     f.push_back(Dbl("status.min_matched_fraction_ok",
                     ULYSSE_REF(double, status.min_matched_fraction_ok), 0, false));
+    f.push_back(Int("status.min_matches_ok_small", ULYSSE_REF(int, status.min_matches_ok_small), 0));
     f.push_back(Dbl("status.max_error_ok_px", ULYSSE_REF(double, status.max_error_ok_px), 0, true));
     f.push_back(Int("status.min_matches_tracked", ULYSSE_REF(int, status.min_matches_tracked), 3));
     f.push_back(Dbl("status.max_error_tracked_px",
                     ULYSSE_REF(double, status.max_error_tracked_px), 0, true));
+    // integrity
+    f.push_back(Bool("integrity.enabled", ULYSSE_REF(bool, integrity.enabled)));
+    f.push_back(Dbl("integrity.max_position_sigma_m", ULYSSE_REF(double, integrity.max_position_sigma_m), 0, true));
+    f.push_back(Dbl("integrity.max_rotation_sigma_deg", ULYSSE_REF(double, integrity.max_rotation_sigma_deg), 0, true));
+    f.push_back(Dbl("integrity.pixel_sigma_floor", ULYSSE_REF(double, integrity.pixel_sigma_floor), 0, true));
+    f.push_back(Dbl("integrity.innovation_gate_z", ULYSSE_REF(double, integrity.innovation_gate_z), 0, true));
+    f.push_back(Dbl("integrity.rival_ratio", ULYSSE_REF(double, integrity.rival_ratio), 0, true));
+    f.push_back(Dbl("integrity.rival_min_distance_m", ULYSSE_REF(double, integrity.rival_min_distance_m), 0, true));
+    f.push_back(Dbl("integrity.rival_min_angle_deg", ULYSSE_REF(double, integrity.rival_min_angle_deg), 0, true));
+    f.push_back(Dbl("integrity.period_check_fraction", ULYSSE_REF(double, integrity.period_check_fraction), 0, true));
+    f.push_back(Dbl("integrity.min_coverage_ok", ULYSSE_REF(double, integrity.min_coverage_ok), 0, false));
+    f.push_back(Dbl("integrity.min_spread_ok", ULYSSE_REF(double, integrity.min_spread_ok), 0, false));
+    f.push_back(Int("integrity.confirm_frames", ULYSSE_REF(int, integrity.confirm_frames), 0));
+    f.push_back(Bool("integrity.odometry_prior", ULYSSE_REF(bool, integrity.odometry_prior)));
+    f.push_back(Dbl("integrity.prior_pixel_sigma", ULYSSE_REF(double, integrity.prior_pixel_sigma), 0, true));
+    f.push_back(Dbl("integrity.reset_position_sigma_m", ULYSSE_REF(double, integrity.reset_position_sigma_m), 0, true));
+    f.push_back(Dbl("integrity.reset_rotation_sigma_deg", ULYSSE_REF(double, integrity.reset_rotation_sigma_deg), 0, true));
+    // odometry error model
+    f.push_back(Dbl("odometry.scale_min", ULYSSE_REF(double, odometry.scale_min), 0, true));
+    f.push_back(Dbl("odometry.scale_max", ULYSSE_REF(double, odometry.scale_max), 0, true));
+    f.push_back(Dbl("odometry.noise_m", ULYSSE_REF(double, odometry.noise_m), 0, false));
+    f.push_back(Dbl("odometry.noise_per_m", ULYSSE_REF(double, odometry.noise_per_m), 0, false));
+    f.push_back(Dbl("odometry.noise_deg", ULYSSE_REF(double, odometry.noise_deg), 0, false));
+    f.push_back(Dbl("odometry.noise_deg_per_deg", ULYSSE_REF(double, odometry.noise_deg_per_deg), 0, false));
+    f.push_back(Dbl("odometry.noise_deg_per_m", ULYSSE_REF(double, odometry.noise_deg_per_m), 0, false));
+    f.push_back(Dbl("odometry.calibration_memory_steps", ULYSSE_REF(double, odometry.calibration_memory_steps), 1, false));
+    f.push_back(Dbl("odometry.visual_step_noise_m", ULYSSE_REF(double, odometry.visual_step_noise_m), 0, true));
+    f.push_back(Dbl("odometry.visual_step_noise_deg", ULYSSE_REF(double, odometry.visual_step_noise_deg), 0, true));
+    // constant velocity
+    f.push_back(Dbl("constant_velocity.position_fraction_of_depth",
+                    ULYSSE_REF(double, constant_velocity.position_fraction_of_depth), 0, false));
+    f.push_back(Dbl("constant_velocity.rotation_deg", ULYSSE_REF(double, constant_velocity.rotation_deg), 0, false));
+    f.push_back(Dbl("constant_velocity.velocity_fraction",
+                    ULYSSE_REF(double, constant_velocity.velocity_fraction), 0, false));
+    // relocalization
+    f.push_back(Str("relocalization.mode", ULYSSE_REF(std::string, relocalization.mode),
+                    {"inline", "deferred", "off"}));
+    f.push_back(Int("relocalization.after_lost_frames", ULYSSE_REF(int, relocalization.after_lost_frames), 1));
+    f.push_back(Int("relocalization.after_rejected_frames",
+                    ULYSSE_REF(int, relocalization.after_rejected_frames), 1));
     return f;
   }();
   return fields;
@@ -264,6 +305,9 @@ void ApplyTrackerConfig(const YAML::Node& node, const std::string& where, Tracke
   if (updated.status.min_matches_tracked > updated.status.min_matches_ok) {
     throw io::ErrorAtNode(where, node,
                           "status.min_matches_tracked must be <= status.min_matches_ok");
+  }
+  if (updated.odometry.scale_min > updated.odometry.scale_max) {
+    throw io::ErrorAtNode(where, node, "odometry.scale_min must be <= odometry.scale_max");
   }
   *config = updated;
 }

@@ -6,6 +6,7 @@
 
 #include "core/features/detector.h"
 #include "core/estimators/line_pose.h"
+#include "core/tracking/motion_filter.h"
 
 namespace YAML {
 class Node;
@@ -81,9 +82,59 @@ struct M4Options {
 struct StatusThresholds {
   int min_matches_ok = 8;            // fewer: DEGRADED...
   double min_matched_fraction_ok = 0.75;  // ...unless this fraction of the visible edges matched
+  int min_matches_ok_small = 6;      // ...and at least this many (a small object's few edges)
   double max_error_ok_px = 1.5;      // higher mean error: DEGRADED
   int min_matches_tracked = 4;       // fewer: LOST
   double max_error_tracked_px = 4.0; // higher: LOST
+};
+
+// What OK means (docs/architecture.md, "Integrity"): a pose is OK only when
+// every figure below says it is within the bound (5 cm, 1 deg at site scale).
+struct IntegrityOptions {
+  bool enabled = true;               // false: the paper's statuses only (matches and error)
+  // The pose's standard deviation (image and prediction fused; the image's
+  // residual noise taken as at least pixel_sigma_floor): OK needs 3 sigma
+  // within the bound.
+  double max_position_sigma_m = 0.015;
+  double max_rotation_sigma_deg = 0.3;
+  double pixel_sigma_floor = 1.5;
+  // Consistency with the odometry (or constant velocity): the estimate's
+  // Mahalanobis distance from the prediction must be under the chi-square
+  // gate at this normal quantile (3.09: 99.9 %).
+  double innovation_gate_z = 3.09;
+  // Rivals: a clearly different pose (farther than rival_min_distance_m or
+  // rival_min_angle_deg) that explains at least rival_ratio of the image
+  // length the estimate explains, and that the prediction does not exclude,
+  // makes the frame ambiguous.
+  double rival_ratio = 0.85;
+  double rival_min_distance_m = 0.15;
+  double rival_min_angle_deg = 3.0;
+  // Shifts along the model's repetition are checked while the prediction
+  // cannot exclude them: gate * sigma along the shift > this fraction of it.
+  double period_check_fraction = 0.5;
+  // Share of the visible edges matched, and of the image cells they reach.
+  double min_coverage_ok = 0.3;
+  double min_spread_ok = 0.25;
+  // After a relocalization, this many consistent frames before OK.
+  int confirm_frames = 2;
+  // M2 weighs the prediction (odometry only) as a prior, so that a direction
+  // the image leaves free follows the odometry (LinePoseOptions::prior).
+  bool odometry_prior = true;
+  double prior_pixel_sigma = 1.0;
+  // Uncertainty of a given first pose (Reset): position m, rotation deg.
+  double reset_position_sigma_m = 0.05;
+  double reset_rotation_sigma_deg = 2.0;
+};
+
+// When and how the tracker finds itself again (core/tracking/relocalizer.h).
+struct RelocalizationOptions {
+  // "inline": Step runs the global search itself when needed; "deferred":
+  // Step only asks (StepResult::wants_relocalization) and the caller runs
+  // Localizer::Relocalize on a frame and hands the answer back (the server,
+  // off its workers); "off": never.
+  std::string mode = "inline";
+  int after_lost_frames = 2;         // consecutive LOST frames
+  int after_rejected_frames = 3;     // consecutive frames whose estimate failed the integrity checks
 };
 
 struct TrackerConfig {
@@ -96,6 +147,10 @@ struct TrackerConfig {
   M3Options m3;
   M4Options m4;
   StatusThresholds status;
+  IntegrityOptions integrity;
+  OdometryErrorModel odometry;
+  ConstantVelocityModel constant_velocity;
+  RelocalizationOptions relocalization;
 };
 
 // Overrides fields of *config from a YAML mapping (same keys as the file).

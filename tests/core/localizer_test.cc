@@ -191,17 +191,20 @@ TEST_F(LocalizerTest, BadImagesGiveAStatusAndTrackingGoesOn) {
   Localizer loc = Make();
   const auto truth = Trajectory(8);
   loc.Reset(truth[0]);
-  const StepResult first = loc.Step(Render(*model_, camera_, truth[0]), Odometry::Absolute(truth[0]));
-  ASSERT_NE(first.status, TrackStatus::kLost);
+  ASSERT_NE(loc.Step(Render(*model_, camera_, truth[0]), Odometry::Absolute(truth[0])).status, TrackStatus::kLost);
+  // The second frame fuses the image with the odometry's prediction: OK.
+  const StepResult first = loc.Step(Render(*model_, camera_, truth[1]), Odometry::Absolute(truth[1]));
+  ASSERT_EQ(first.status, TrackStatus::kOk) << first.reason;
 
   const StepResult black =
       loc.Step(cv::Mat::zeros(480, 640, CV_8UC1), Odometry::Absolute(truth[1]));
   EXPECT_EQ(black.status, TrackStatus::kLost);
   EXPECT_NE(black.reason.find("segments"), std::string::npos) << black.reason;
-  // The prediction is returned: the odometry's motion applied.
-  const Rigid3 predicted = first.world_from_cam * (truth[0].Inverse() * truth[1]);
-  EXPECT_LT(TErr(black.world_from_cam, predicted), 1e-9);
-  EXPECT_LT(RErr(black.world_from_cam, predicted), 1e-6);
+  // LOST reports the last trusted pose and its age, never an extrapolation.
+  EXPECT_TRUE(black.has_last_trusted);
+  EXPECT_LT(TErr(black.world_from_cam, first.world_from_cam), 1e-12);
+  EXPECT_LT(TErr(black.last_trusted_world_from_cam, first.world_from_cam), 1e-12);
+  EXPECT_EQ(black.last_trusted_age_frames, 1);
 
   const StepResult flat =
       loc.Step(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), Odometry::Absolute(truth[2]));
@@ -217,6 +220,8 @@ TEST_F(LocalizerTest, BadImagesGiveAStatusAndTrackingGoesOn) {
   EXPECT_EQ(empty.status, TrackStatus::kLost);
   EXPECT_NE(empty.reason.find("empty"), std::string::npos);
   EXPECT_EQ(loc.state().consecutive_lost, 4);
+  EXPECT_EQ(empty.last_trusted_age_frames, 4);
+  EXPECT_LT(TErr(empty.world_from_cam, first.world_from_cam), 1e-12) << "still the last trusted pose";
 
   // Back to a real image (in colour this time): recovered.
   cv::Mat colour;

@@ -1,0 +1,22 @@
+#pragma once
+// What every pose search on one frame shares: the model, the camera, the
+// frame's segments (ideal pixels) and the segments matched to each edge at
+// the previous step (for the gradient test). M4 (m4_refine.h), M3
+// (m3_search.h), the rival checks and global localization read it.
+#include <map>
+#include <vector>
+
+#include "core/features/segment.h"
+#include "core/geometry/camera.h"
+#include "core/scene/site_model.h"
+
+namespace ulysse {
+
+struct FrameEvidence {
+  const SiteModel* model = nullptr;
+  const Camera* camera = nullptr;
+  std::vector<Segment> segments;     // ideal pixels, gradients measured in the image
+  std::map<int, Segment> previous;   // edge id -> segment matched at the previous step
+};
+
+}  // namespace ulysse
