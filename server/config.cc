@@ -6,6 +6,7 @@
 
 #include "core/base/error.h"
 #include "core/io/yaml_util.h"
+#include "server/pg_connection.h"
 
 namespace ulysse::server {
 
@@ -71,6 +72,14 @@ void LoadServerConfigFile(const std::string& path, ServerConfig* c) {
       c->shutdown_grace_s = io::ReadDouble(path, v, key);
       if (!(c->shutdown_grace_s >= 0)) throw io::ErrorAtNode(path, v, "'shutdown_grace_s' must be >= 0");
     } else if (key == "log_level") str(&c->log_level);
+    else if (key == "store") str(&c->store);
+    else if (key == "replica_id") str(&c->replica_id);
+    else if (key == "lease_ms") integer(&c->lease_ms, 1);
+    else if (key == "lease_renew_ms") integer(&c->lease_renew_ms, 1);
+    else if (key == "store_connect_timeout_s") {
+      c->store_connect_timeout_s = io::ReadDouble(path, v, key);
+      if (!(c->store_connect_timeout_s >= 0)) throw io::ErrorAtNode(path, v, "'store_connect_timeout_s' must be >= 0");
+    }
     else throw io::ErrorAtNode(path, kv.first, "unknown key '" + key + "'");
   }
 }
@@ -109,6 +118,11 @@ bool ParseServerConfig(int argc, const char* const* argv, ServerConfig* config, 
   Bind(app, "metrics-address", &c.metrics_address, "host:port of the Prometheus endpoint");
   BindNum(app, "shutdown-grace-s", &c.shutdown_grace_s, "seconds for in-flight work at shutdown");
   Bind(app, "log-level", &c.log_level, "trace, debug, info, warn, error");
+  Bind(app, "store", &c.store, "postgresql://USER@HOST:PORT/DB: a PostgreSQL store shared by replicas (empty: SQLite in --data-dir)");
+  Bind(app, "replica-id", &c.replica_id, "this replica's name in session leases (default: host name and port)");
+  BindNum(app, "lease-ms", &c.lease_ms, "session lease length: a dead replica's robots resume elsewhere within it");
+  BindNum(app, "lease-renew-ms", &c.lease_renew_ms, "how often held leases are renewed");
+  BindNum(app, "store-connect-timeout-s", &c.store_connect_timeout_s, "at start, wait this long for the store");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,6 +139,13 @@ bool ParseServerConfig(int argc, const char* const* argv, ServerConfig* config, 
   if (c.max_message_bytes < 1024) throw Error("--max-message-bytes: must be >= 1024");
   if (c.tls_cert.empty() != c.tls_key.empty()) throw Error("--tls-cert and --tls-key go together");
   if (!c.tls_client_ca.empty() && c.tls_cert.empty()) throw Error("--tls-client-ca needs --tls-cert");
+  if (c.lease_ms < 100) throw Error("--lease-ms: must be >= 100, got " + std::to_string(c.lease_ms));
+  if (c.lease_renew_ms < 10 || c.lease_renew_ms * 2 > c.lease_ms) {
+    throw Error("--lease-renew-ms: must be >= 10 and at most half of --lease-ms (" + std::to_string(c.lease_ms) +
+                "), got " + std::to_string(c.lease_renew_ms));
+  }
+  if (!(c.store_connect_timeout_s >= 0)) throw Error("--store-connect-timeout-s: must be >= 0");
+  if (!c.store.empty()) ParsePgUri(c.store);  // a malformed URI fails here, with what is wrong
   *config = c;
   return true;
 }

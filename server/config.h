@@ -28,6 +28,13 @@ struct ServerConfig {
   std::string metrics_address;       // "127.0.0.1:9464"; empty: no metrics endpoint
   double shutdown_grace_s = 10;      // in-flight work gets this long after SIGTERM
   std::string log_level = "info";
+  // Several replicas, one fleet: a shared PostgreSQL store instead of SQLite
+  // in data_dir, and the leases by which replicas own sessions.
+  std::string store;                 // "postgresql://USER@HOST:PORT/DB"; empty: SQLite in data_dir
+  std::string replica_id;            // owner name in leases; empty: host name and port
+  int lease_ms = 2000;               // a session whose replica died is taken over within this
+  int lease_renew_ms = 500;
+  double store_connect_timeout_s = 30;  // at start, wait this long for the store
 
   int EffectiveWorkers() const;
 };

@@ -43,6 +43,26 @@ const char* CodeName(StatusCode code) {
 const Status kDraining{StatusCode::UNAVAILABLE, "the server is shutting down"};
 const Status kBusy{StatusCode::RESOURCE_EXHAUSTED, "the server is at capacity (worker queue full); retry later"};
 
+// Runs a frame's processing on a worker. A store read that fails in it (the
+// shared store unreachable) answers the frame UNAVAILABLE instead of ending
+// the worker; `done` is called once either way.
+void ProcessFrameGuarded(SessionService* service, const v1::Frame& frame, const FrameTiming& timing,
+                         SessionService::FrameDone done) {
+  auto answered = std::make_shared<std::atomic<bool>>(false);
+  auto once = [answered, done](const Status& s, v1::Localization r) {
+    if (!answered->exchange(true)) done(s, std::move(r));
+  };
+  try {
+    service->ProcessFrame(frame, timing, once);
+  } catch (const StoreUnavailable& e) {
+    once(Status(StatusCode::UNAVAILABLE, std::string(e.what()) + "; the frame was not processed: send it again"),
+         v1::Localization());
+  } catch (const std::exception& e) {
+    LogError("handler_exception", {{"rpc", "Localize"}, {"what", e.what()}});
+    once(Status(StatusCode::INTERNAL, std::string("internal error: ") + e.what()), v1::Localization());
+  }
+}
+
 }  // namespace
 
 // A unary call's reactor (instead of DefaultReactor) so that the service
@@ -114,7 +134,7 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       timing.receive_unix_s = UnixNow();
       refusal = owner_->SubmitFrame(session_id_, frame->sequence(), [this, frame, index, timing]() mutable {
         timing.started = std::chrono::steady_clock::now();
-        owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
+        ProcessFrameGuarded(owner_->service_, *frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
           Completed(index, frame->sequence(), s, std::move(r));
         });
       });
@@ -276,6 +296,8 @@ grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, c
       Status result;
       try {
         result = fn();
+      } catch (const StoreUnavailable& e) {
+        result = Status(StatusCode::UNAVAILABLE, std::string(e.what()) + "; retry");
       } catch (const std::exception& e) {
         LogError("handler_exception", {{"rpc", rpc}, {"what", e.what()}});
         result = Status(StatusCode::INTERNAL, std::string("internal error: ") + e.what());
@@ -344,7 +366,7 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
     timing.receive_unix_s = UnixNow();
     s = SubmitFrame(req->session_id(), req->sequence(), [this, reactor, req, resp, timing]() mutable {
       timing.started = std::chrono::steady_clock::now();
-      service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, v1::Localization r) {
+      ProcessFrameGuarded(service_, *req, timing, [this, reactor, resp](const Status& st, v1::Localization r) {
         if (st.ok()) {
           *resp = std::move(r);
         } else {

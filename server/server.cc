@@ -10,8 +10,12 @@
 
 #include <opencv2/core.hpp>
 
+#include <unistd.h>
+
 #include "core/base/error.h"
 #include "server/log.h"
+#include "server/postgres_storage.h"
+#include "server/sqlite_storage.h"
 
 namespace ulysse::server {
 namespace {
@@ -24,25 +28,49 @@ std::string ReadFile(const std::string& path, const std::string& what) {
   return s.str();
 }
 
+// The default --replica-id: host name and port (the process id when the
+// port is chosen by the kernel, which is only known once bound).
+std::string DefaultReplicaId(const std::string& listen_address) {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "localhost");
+  const std::string port = listen_address.substr(listen_address.rfind(':') + 1);
+  return std::string(host) + ":" + (port == "0" ? "pid" + std::to_string(getpid()) : port);
+}
+
 }  // namespace
 
 Server::Server(ServerConfig config) : config_(std::move(config)) {}
 
-Server::~Server() { Shutdown(); }
+Server::~Server() {
+  Shutdown();
+  if (leases_) leases_->Stop();  // its callback reaches into service_
+}
 
 void Server::Start() {
-  std::error_code ec;
-  std::filesystem::create_directories(config_.data_dir, ec);
-  if (ec) throw Error("--data-dir: cannot create '" + config_.data_dir + "': " + ec.message());
   if (!config_.tokens_file.empty()) auth_ = Authenticator::FromFile(config_.tokens_file);
   // The workers already run one frame per core; OpenCV's own thread pool on
   // top would only oversubscribe the cores and add latency.
   cv::setNumThreads(1);
 
-  SqliteOptions sqlite;
-  sqlite.synchronous_full = config_.sync_full;
-  sqlite.history_size = config_.history_size;
-  storage_ = std::make_unique<SqliteStorage>(std::filesystem::path(config_.data_dir) / "ulysse.db", sqlite);
+  PostgresStorage* postgres = nullptr;
+  if (config_.store.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(config_.data_dir, ec);
+    if (ec) throw Error("--data-dir: cannot create '" + config_.data_dir + "': " + ec.message());
+    SqliteOptions sqlite;
+    sqlite.synchronous_full = config_.sync_full;
+    sqlite.history_size = config_.history_size;
+    storage_ = std::make_unique<SqliteStorage>(std::filesystem::path(config_.data_dir) / "ulysse.db", sqlite);
+  } else {
+    PostgresOptions pg;
+    pg.replica_id = config_.replica_id.empty() ? DefaultReplicaId(config_.listen_address) : config_.replica_id;
+    pg.lease = std::chrono::milliseconds(config_.lease_ms);
+    pg.history_size = config_.history_size;
+    pg.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(config_.store_connect_timeout_s * 1000));
+    auto store = std::make_unique<PostgresStorage>(config_.store, pg);
+    postgres = store.get();
+    storage_ = std::move(store);
+  }
   pool_ = std::make_unique<WorkerPool>(config_.EffectiveWorkers(), config_.max_queued_tasks);
   ServiceOptions options;
   options.max_sessions = config_.max_sessions;
@@ -51,6 +79,15 @@ void Server::Start() {
   options.image.max_width = config_.max_image_width;
   options.image.max_height = config_.max_image_height;
   service_ = std::make_unique<SessionService>(storage_.get(), &metrics_, options);
+  if (postgres) {
+    LeaseOptions lease;
+    lease.lease = std::chrono::milliseconds(config_.lease_ms);
+    lease.renew = std::chrono::milliseconds(config_.lease_renew_ms);
+    SessionService* service = service_.get();
+    leases_ = std::make_unique<SessionLeases>(
+        postgres, lease, [service](const std::string& id, int64_t epoch) { service->ForgetRuntime(id, epoch); });
+    service_->UseLeases(leases_.get());
+  }
   grpc_service_ = std::make_unique<GrpcService>(service_.get(), pool_.get(), &auth_, &metrics_,
                                                 config_.max_pending_per_stream, config_.max_queue_wait_ms);
 
@@ -93,7 +130,9 @@ void Server::Start() {
                         {"workers", config_.EffectiveWorkers()},
                         {"tls", !config_.tls_cert.empty()},
                         {"auth", auth_.enabled()},
-                        {"data_dir", config_.data_dir},
+                        {"data_dir", config_.store.empty() ? config_.data_dir : ""},
+                        {"store", postgres ? postgres->display() : "sqlite"},
+                        {"replica", postgres ? postgres->replica_id() : ""},
                         {"metrics", config_.metrics_address},
                         {"metrics_port", metrics_.port()}});
 }
@@ -120,6 +159,16 @@ void Server::Shutdown() {
   // overran the grace) and closes the connections.
   server_->Shutdown(std::chrono::system_clock::now());
   pool_->Shutdown();
+  if (leases_) {
+    // Once the last commit is durable, free the sessions for the other
+    // replicas to take over at once instead of after a lease period.
+    try {
+      storage_->CommitFrame({});
+    } catch (const std::exception& e) {
+      LogWarn("shutdown_commits_failed", {{"what", e.what()}});
+    }
+    leases_->ReleaseAll();
+  }
   const StorageStats stats = storage_->Stats();
   storage_.reset();  // the committer writes what is queued, then closes
   LogInfo("shutdown_done",

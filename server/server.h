@@ -10,8 +10,9 @@
 #include "server/config.h"
 #include "server/grpc_service.h"
 #include "server/metrics.h"
+#include "server/session_lease.h"
 #include "server/session_service.h"
-#include "server/sqlite_storage.h"
+#include "server/storage.h"
 #include "server/worker_pool.h"
 
 namespace ulysse::server {
@@ -36,7 +37,8 @@ class Server {
   ServerConfig config_;
   Metrics metrics_;
   Authenticator auth_;
-  std::unique_ptr<SqliteStorage> storage_;
+  std::unique_ptr<Storage> storage_;
+  std::unique_ptr<SessionLeases> leases_;  // with a shared store only
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<SessionService> service_;
   std::unique_ptr<GrpcService> grpc_service_;

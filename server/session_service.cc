@@ -409,6 +409,7 @@ void SessionService::FillSession(const Runtime& rt, bool with_last, v1::Session*
 }
 
 Status SessionService::GetSession(const v1::GetSessionRequest& request, v1::Session* out) {
+  if (storage_->Shared()) return GetSessionFromStore(request, out);
   std::shared_ptr<Runtime> rt;
   if (Status s = GetRuntime(request.session_id(), "session_id", &rt); !s.ok()) return s;
   std::lock_guard lock(rt->mutex);
@@ -438,7 +439,7 @@ Status SessionService::ListSessions(const v1::ListSessionsRequest& request, v1::
       auto it = sessions_.find(row.session_id);
       if (it != sessions_.end()) rt = it->second;
     }
-    if (rt) {
+    if (rt && !storage_->Shared()) {
       std::lock_guard lock(rt->mutex);
       if (rt->deleted) continue;
       FillSession(*rt, false, out->add_sessions());
@@ -476,7 +477,7 @@ Status SessionService::DeleteSession(const v1::DeleteSessionRequest& request) {
 
 Status SessionService::ResetPose(const v1::ResetPoseRequest& request, v1::Session* out) {
   std::shared_ptr<Runtime> rt;
-  if (Status s = GetRuntime(request.session_id(), "session_id", &rt); !s.ok()) return s;
+  if (Status s = GetOwnedRuntime(request.session_id(), "session_id", &rt, /*force=*/true); !s.ok()) return s;
   std::lock_guard lock(rt->mutex);
   if (rt->deleted) return {StatusCode::NOT_FOUND, "session_id: no session '" + request.session_id() + "'"};
   v1::Session updated = rt->record.session();
@@ -511,6 +512,7 @@ Status SessionService::ResetPose(const v1::ResetPoseRequest& request, v1::Sessio
 }
 
 Status SessionService::GetOverlay(const v1::GetOverlayRequest& request, v1::Overlay* out) {
+  if (Status s = OverlayHere(request.session_id()); !s.ok()) return s;
   std::shared_ptr<Runtime> rt;
   if (Status s = GetRuntime(request.session_id(), "session_id", &rt); !s.ok()) return s;
   std::lock_guard lock(rt->mutex);
@@ -540,7 +542,7 @@ bool SessionService::IsResend(const std::string& session_id, int64_t sequence) c
 void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& timing, FrameDone done) {
   auto refuse = [&](const Status& s) { done(s, v1::Localization()); };
   std::shared_ptr<Runtime> rt;
-  if (Status s = GetRuntime(frame.session_id(), "frame.session_id", &rt); !s.ok()) return refuse(s);
+  if (Status s = GetOwnedRuntime(frame.session_id(), "frame.session_id", &rt); !s.ok()) return refuse(s);
   if (frame.sequence() < 0) {
     return refuse(Invalid("frame.sequence: must be >= 0, got " + std::to_string(frame.sequence())));
   }
@@ -632,6 +634,8 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   FrameCommit commit;
   commit.session_id = frame.session_id();
   commit.sequence = frame.sequence();
+  commit.epoch = rt->epoch;
+  commit.previous_sequence = last;
   result->SerializeToString(&commit.result_blob);
   record.SerializeToString(&commit.record_blob);
 
@@ -656,7 +660,8 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   const auto received = timing.received;
   const std::string session_id = frame.session_id();
   auto self_runtime = rt;
-  storage_->CommitFrameAsync(std::move(commit), [=, this](const std::string& err) {
+  const int64_t epoch = rt->epoch;
+  storage_->CommitFrameAsync(std::move(commit), [=, this](const StoreError& err) {
     if (!err.empty()) {
       // Memory is ahead of the store: drop the runtime so that the next
       // request reloads the last durable state.
@@ -665,7 +670,7 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
         auto it = sessions_.find(session_id);
         if (it != sessions_.end() && it->second == self_runtime) sessions_.erase(it);
       }
-      done({StatusCode::INTERNAL, "storage: " + err}, v1::Localization());
+      done(CommitRefusal(session_id, epoch, err), v1::Localization());
       return;
     }
     v1::Localization reply = std::move(*result);  // called once: the result is ours

@@ -20,6 +20,7 @@
 #include "core/tracking/localizer.h"
 #include "server/image_decode.h"
 #include "server/metrics.h"
+#include "server/session_lease.h"
 #include "server/storage.h"
 #include "ulysse/internal/state.pb.h"
 #include "ulysse/v1/localizer.pb.h"
@@ -64,6 +65,12 @@ class SessionService {
   // Blocking form (tests, LocalizeFrame).
   grpc::Status ProcessFrameSync(const v1::Frame& frame, v1::Localization* result);
 
+  // A shared store: frames and resets are processed only under this
+  // replica's lease on the session (session_ownership.cc). Call before serving.
+  void UseLeases(SessionLeases* leases) { leases_ = leases; }
+  // Drops the session's runtime if it was loaded under `epoch` (a lease lost).
+  void ForgetRuntime(const std::string& session_id, int64_t epoch);
+
   int ActiveSessions() const;
   // True when `sequence` was already processed for a session in memory: a
   // resent frame, answered from the history at no cost (never shed).
@@ -88,6 +95,7 @@ class SessionService {
     std::map<int64_t, std::string> recent;
     cv::Mat last_image;  // for GetOverlay; memory only
     int64_t last_image_sequence = -1;
+    std::atomic<int64_t> epoch{-1};  // the lease under which it was loaded (shared store)
   };
 
   grpc::Status LoadModel(const std::string& model_id, const std::string& field,
@@ -95,6 +103,17 @@ class SessionService {
   // The session's runtime, loaded from the store when not in memory.
   grpc::Status GetRuntime(const std::string& session_id, const std::string& field,
                           std::shared_ptr<Runtime>* runtime);
+  // GetRuntime for a write: with a shared store, under this replica's lease
+  // (taken from a live owner too with `force`), reloaded when the lease is new.
+  grpc::Status GetOwnedRuntime(const std::string& session_id, const std::string& field,
+                               std::shared_ptr<Runtime>* runtime, bool force = false);
+  // The answer to a frame whose commit failed.
+  grpc::Status CommitRefusal(const std::string& session_id, int64_t epoch, const StoreError& error);
+  // A shared store: the session as the store has it (any replica answers).
+  grpc::Status GetSessionFromStore(const v1::GetSessionRequest& request, v1::Session* session);
+  // A shared store: OK when this replica holds the session and has its last
+  // frame in memory; otherwise why no overlay can be drawn here.
+  grpc::Status OverlayHere(const std::string& session_id);
   // The initial pose from a pose or correspondences; fills initial_method/error.
   grpc::Status InitialPose(const Runtime& rt, const v1::Pose* pose, const v1::Correspondences* corr,
                            const std::string& field, Rigid3* world_from_cam, v1::Session* session);
@@ -105,6 +124,7 @@ class SessionService {
   Storage* storage_;
   Metrics* metrics_;
   ServiceOptions options_;
+  SessionLeases* leases_ = nullptr;
 
   mutable std::mutex mutex_;  // guards the maps below
   std::unordered_map<std::string, std::shared_ptr<Runtime>> sessions_;

@@ -1,7 +1,5 @@
 #include "server/sqlite_storage.h"
 
-#include <pthread.h>
-
 #include <condition_variable>
 #include <utility>
 
@@ -148,19 +146,12 @@ SqliteStorage::SqliteStorage(const std::filesystem::path& file, const SqliteOpti
     sqlite3_close(db_);
     throw Error(file.string() + ": " + e.what());
   }
-  committer_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), "ulysse-commit");  // for top -H and per-thread CPU
-    CommitterLoop();
-  });
+  committer_ = std::make_unique<GroupCommitter>(
+      options_.max_group, [this](const std::vector<const FrameCommit*>& group) { return WriteGroup(group); });
 }
 
 SqliteStorage::~SqliteStorage() {
-  {
-    std::lock_guard lock(queue_mutex_);
-    stopping_ = true;
-  }
-  queue_cv_.notify_all();
-  committer_.join();
+  committer_->Stop();  // writes what is queued
   FinalizeStatements();
   sqlite3_close(db_);
 }
@@ -252,8 +243,8 @@ void Storage::CommitFrame(FrameCommit commit) {
   std::mutex mutex;
   std::condition_variable cv;
   bool finished = false;
-  std::string failure;
-  CommitFrameAsync(std::move(commit), [&](const std::string& error) {
+  StoreError failure;
+  CommitFrameAsync(std::move(commit), [&](const StoreError& error) {
     std::lock_guard lock(mutex);
     failure = error;
     finished = true;
@@ -261,76 +252,31 @@ void Storage::CommitFrame(FrameCommit commit) {
   });
   std::unique_lock lock(mutex);
   cv.wait(lock, [&] { return finished; });
-  if (!failure.empty()) throw Error(failure);
+  if (failure.kind == StoreFailure::kUnavailable) throw StoreUnavailable(failure.message);
+  if (!failure.empty()) throw Error(failure.message);
 }
 
 void SqliteStorage::CommitFrameAsync(FrameCommit commit, CommitDone done) {
-  {
-    std::lock_guard lock(queue_mutex_);
-    if (!stopping_) {
-      queue_.push_back(Pending{std::move(commit), std::move(done)});
-      queue_cv_.notify_one();
-      return;
-    }
-  }
-  if (done) done("storage is closed");
+  committer_->Submit(std::move(commit), std::move(done));
 }
 
-void SqliteStorage::CommitterLoop() {
-  std::unique_lock lock(queue_mutex_);
-  for (;;) {
-    queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-    if (queue_.empty()) return;  // stopping, everything written
-    std::vector<Pending> group;
-    while (!queue_.empty() && static_cast<int>(group.size()) < options_.max_group) {
-      group.push_back(std::move(queue_.front()));
-      queue_.pop_front();
-    }
-    lock.unlock();
-    std::string error;
-    try {
-      WriteGroup(group);
-    } catch (const std::exception& e) {
-      error = e.what();
-      if (error.empty()) error = "storage failure";
-    }
-    // Stats first: whoever is told a commit is durable must also find it counted.
-    if (error.empty()) {
-      int64_t real = 0;
-      for (const Pending& p : group) real += p.commit.session_id.empty() ? 0 : 1;
-      std::lock_guard stats_lock(queue_mutex_);
-      stats_.commits += real;
-      stats_.transactions += real > 0 ? 1 : 0;
-    }
-    for (Pending& p : group) {
-      if (p.done) p.done(error);
-    }
-    lock.lock();
-  }
-}
-
-void SqliteStorage::WriteGroup(const std::vector<Pending>& group) {
-  bool any = false;
-  for (const Pending& p : group) any = any || !p.commit.session_id.empty();
-  if (!any) return;  // barriers only
+std::vector<StoreError> SqliteStorage::WriteGroup(const std::vector<const FrameCommit*>& group) {
   std::lock_guard lock(db_mutex_);
   Exec(db_, "BEGIN IMMEDIATE");
   try {
     Stmt result(db_, put_result_);
     Stmt session(db_, put_session_);
     Stmt trim(db_, trim_results_);
-    for (const Pending& p : group) {
-      const FrameCommit& c = p.commit;
-      if (c.session_id.empty()) continue;
-      session.Bind(1, c.sequence).BindBlob(2, c.record_blob).Bind(3, c.session_id);
+    for (const FrameCommit* c : group) {
+      session.Bind(1, c->sequence).BindBlob(2, c->record_blob).Bind(3, c->session_id);
       session.Step();
       const bool exists = sqlite3_changes(db_) > 0;
       session.Reset();
       if (!exists) continue;  // deleted meanwhile: nothing to keep
-      result.Bind(1, c.session_id).Bind(2, c.sequence).BindBlob(3, c.result_blob);
+      result.Bind(1, c->session_id).Bind(2, c->sequence).BindBlob(3, c->result_blob);
       result.Step();
       result.Reset();
-      trim.Bind(1, c.session_id).Bind(2, c.session_id).Bind(3, static_cast<int64_t>(options_.history_size));
+      trim.Bind(1, c->session_id).Bind(2, c->session_id).Bind(3, static_cast<int64_t>(options_.history_size));
       trim.Step();
       trim.Reset();
     }
@@ -339,6 +285,7 @@ void SqliteStorage::WriteGroup(const std::vector<Pending>& group) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+  return std::vector<StoreError>(group.size());
 }
 
 std::optional<std::string> SqliteStorage::GetResult(const std::string& session_id, int64_t sequence) {
@@ -359,9 +306,6 @@ std::vector<std::pair<int64_t, std::string>> SqliteStorage::RecentResults(const 
   return out;
 }
 
-StorageStats SqliteStorage::Stats() {
-  std::lock_guard lock(queue_mutex_);
-  return stats_;
-}
+StorageStats SqliteStorage::Stats() { return committer_->Stats(); }
 
 }  // namespace ulysse::server

@@ -4,12 +4,11 @@
 // and wakes their callers once it is durable.
 #include <sqlite3.h>
 
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
+#include <memory>
 #include <mutex>
-#include <thread>
 
+#include "server/group_committer.h"
 #include "server/storage.h"
 
 namespace ulysse::server {
@@ -46,12 +45,7 @@ class SqliteStorage final : public Storage {
   StorageStats Stats() override;
 
  private:
-  struct Pending {
-    FrameCommit commit;
-    CommitDone done;
-  };
-  void CommitterLoop();
-  void WriteGroup(const std::vector<Pending>& group);
+  std::vector<StoreError> WriteGroup(const std::vector<const FrameCommit*>& group);
   void FinalizeStatements();
 
   SqliteOptions options_;
@@ -62,13 +56,7 @@ class SqliteStorage final : public Storage {
   sqlite3_stmt* put_result_ = nullptr;
   sqlite3_stmt* put_session_ = nullptr;
   sqlite3_stmt* trim_results_ = nullptr;
-
-  std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
-  std::deque<Pending> queue_;
-  bool stopping_ = false;
-  StorageStats stats_;
-  std::thread committer_;
+  std::unique_ptr<GroupCommitter> committer_;
 };
 
 }  // namespace ulysse::server

@@ -9,7 +9,38 @@
 #include <string>
 #include <vector>
 
+#include "core/base/error.h"
+
 namespace ulysse::server {
+
+// The store cannot be reached (connection lost, server restarting): nothing
+// was written; the caller answers UNAVAILABLE and may retry later.
+class StoreUnavailable : public Error {
+ public:
+  using Error::Error;
+};
+
+// Why a frame commit failed, so that the service answers with the right code.
+enum class StoreFailure {
+  kNone,
+  kUnavailable,  // the store is unreachable: UNAVAILABLE, retry
+  kFenced,       // the session moved to another replica (shared store): ABORTED
+  kGone,         // the session was deleted meanwhile: NOT_FOUND
+  kFailed,       // anything else: INTERNAL
+};
+
+// A commit's outcome: empty when durable. Converts to its message, so a
+// callback taking the message alone still works.
+struct StoreError {
+  StoreError() = default;
+  StoreError(std::string text, StoreFailure why = StoreFailure::kFailed)  // NOLINT: implicit on purpose
+      : message(std::move(text)), kind(message.empty() ? StoreFailure::kNone : why) {}
+  StoreError(const char* text, StoreFailure why = StoreFailure::kFailed) : StoreError(std::string(text), why) {}  // NOLINT
+  bool empty() const { return kind == StoreFailure::kNone; }
+  operator const std::string&() const { return message; }  // NOLINT
+  std::string message;
+  StoreFailure kind = StoreFailure::kNone;
+};
 
 struct ModelRecord {
   std::string model_id;      // content hash
@@ -34,6 +65,11 @@ struct FrameCommit {
   int64_t sequence = 0;
   std::string result_blob;   // serialized ulysse.v1.Localization
   std::string record_blob;   // the session's SessionRecord after the frame
+  // Fencing, checked by a shared store: the writer's ownership epoch of the
+  // session and the sequence its state followed; the commit is refused
+  // (kFenced) unless the store still has both.
+  int64_t epoch = 0;
+  int64_t previous_sequence = -1;
 };
 
 struct StorageStats {
@@ -65,7 +101,7 @@ class Storage {
   // in call order; those queued meanwhile share one transaction (group
   // commit). A commit without session_id is a barrier: `done` runs once every
   // earlier commit is durable. The history keeps the latest results.
-  using CommitDone = std::function<void(const std::string& error)>;
+  using CommitDone = std::function<void(const StoreError& error)>;
   virtual void CommitFrameAsync(FrameCommit commit, CommitDone done) = 0;
   // Blocking form; throws ulysse::Error on failure.
   void CommitFrame(FrameCommit commit);
@@ -74,6 +110,9 @@ class Storage {
   virtual std::vector<std::pair<int64_t, std::string>> RecentResults(const std::string& session_id,
                                                                      int limit) = 0;
   virtual StorageStats Stats() = 0;
+  // True for a store that several replicas share: a session may be served by
+  // another process, so operator reads come from the store, not memory.
+  virtual bool Shared() const { return false; }
 };
 
 }  // namespace ulysse::server

@@ -12,14 +12,21 @@ function(ulysse_add_tests folder)
     target_compile_definitions(${target} PRIVATE
       ULYSSE_DATA_DIR="${ULYSSE_DATA_DIR}"
       ULYSSE_SHARED_DATA_DIR="${ULYSSE_SHARED_DATA_DIR}"
-      ULYSSE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+      ULYSSE_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      ULYSSE_SOURCE_DIR="${ULYSSE_ROOT}")
     # One label each (gtest_discover_tests cannot pass a list): the folder, or
     # `external` for tests that need ../shared/data.
     set(label ${folder})
     if(stem MATCHES "_external_test$")
       set(label external)
     endif()
-    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    # The `ha` tests each start PostgreSQL, three servers and a proxy: one
+    # at a time, so that their failover deadlines do not compete for the cores.
+    set(serial FALSE)
+    if(folder STREQUAL "ha")
+      set(serial TRUE)
+    endif()
+    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60 RUN_SERIAL ${serial})
   endforeach()
 endfunction()
 
@@ -41,6 +48,15 @@ if(ULYSSE_BUILD_SERVER)
   foreach(src ${server_tests})
     get_filename_component(stem ${src} NAME_WE)
     add_dependencies(server_${stem} ulysse-server ulysse)
+  endforeach()
+
+  # Several replicas, one store: real PostgreSQL, ulysse-server replicas and
+  # HAProxy with deploy/haproxy/haproxy.cfg, on loopback (label `ha`).
+  ulysse_add_tests(ha ulysse_server ulysse_client ulysse_sequence_messages ulysse_sim)
+  file(GLOB ha_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ha/*_test.cc)
+  foreach(src ${ha_tests})
+    get_filename_component(stem ${src} NAME_WE)
+    add_dependencies(ha_${stem} ulysse-server ulysse)
   endforeach()
 
   # find_package(ulysse) as another project sees it: install this (built) tree

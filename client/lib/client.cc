@@ -105,7 +105,7 @@ Client::Client(ClientOptions options) : options_(std::move(options)) {
     args.SetServiceConfigJSON(R"({"methodConfig": [{
       "name": [{"service": "ulysse.v1.Localizer"}, {"service": "grpc.health.v1.Health"}],
       "retryPolicy": {"maxAttempts": 4, "initialBackoff": "0.1s", "maxBackoff": "1s",
-                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})");
+                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE", "ABORTED"]}}]})");
   }
   channel_ = grpc::CreateCustomChannel(options_.target, creds, args);
   stub_ = std::make_shared<v1::Localizer::Stub>(channel_);
@@ -120,6 +120,12 @@ void Client::Prepare(grpc::ClientContext* context, bool with_deadline) const {
   grpc::ClientContext context;                 \
   Prepare(&context);                           \
   return stub_->call(&context, request, response)
+// A call about one session: routed by the proxy as that robot's frames are.
+#define ULYSSE_SESSION_UNARY(call, request, response, session_id) \
+  grpc::ClientContext context;                                     \
+  Prepare(&context);                                               \
+  context.AddMetadata("x-robot-id", session_id);                   \
+  return stub_->call(&context, request, response)
 
 grpc::Status Client::UploadModel(const v1::UploadModelRequest& request, v1::Model* model) {
   ULYSSE_UNARY(UploadModel, request, model);
@@ -130,12 +136,12 @@ grpc::Status Client::GetModel(const std::string& model_id, v1::Model* model) {
   ULYSSE_UNARY(GetModel, request, model);
 }
 grpc::Status Client::CreateSession(const v1::CreateSessionRequest& request, v1::Session* session) {
-  ULYSSE_UNARY(CreateSession, request, session);
+  ULYSSE_SESSION_UNARY(CreateSession, request, session, request.session_id());
 }
 grpc::Status Client::GetSession(const std::string& session_id, v1::Session* session) {
   v1::GetSessionRequest request;
   request.set_session_id(session_id);
-  ULYSSE_UNARY(GetSession, request, session);
+  ULYSSE_SESSION_UNARY(GetSession, request, session, session_id);
 }
 grpc::Status Client::ListSessions(int page_size, const std::string& page_token, v1::ListSessionsResponse* response) {
   v1::ListSessionsRequest request;
@@ -147,20 +153,21 @@ grpc::Status Client::DeleteSession(const std::string& session_id) {
   v1::DeleteSessionRequest request;
   request.set_session_id(session_id);
   v1::DeleteSessionResponse response;
-  ULYSSE_UNARY(DeleteSession, request, &response);
+  ULYSSE_SESSION_UNARY(DeleteSession, request, &response, session_id);
 }
 grpc::Status Client::ResetPose(const v1::ResetPoseRequest& request, v1::Session* session) {
-  ULYSSE_UNARY(ResetPose, request, session);
+  ULYSSE_SESSION_UNARY(ResetPose, request, session, request.session_id());
 }
 grpc::Status Client::GetOverlay(const std::string& session_id, v1::Overlay* overlay) {
   v1::GetOverlayRequest request;
   request.set_session_id(session_id);
-  ULYSSE_UNARY(GetOverlay, request, overlay);
+  ULYSSE_SESSION_UNARY(GetOverlay, request, overlay, session_id);
 }
 grpc::Status Client::LocalizeFrame(const v1::Frame& frame, v1::Localization* result) {
-  ULYSSE_UNARY(LocalizeFrame, frame, result);
+  ULYSSE_SESSION_UNARY(LocalizeFrame, frame, result, frame.session_id());
 }
 #undef ULYSSE_UNARY
+#undef ULYSSE_SESSION_UNARY
 
 grpc::Status Client::Health(const std::string& service, bool* serving) {
   auto stub = grpc::health::v1::Health::NewStub(channel_);
@@ -186,6 +193,13 @@ std::unique_ptr<RobotStream> Client::OpenRobotStream(const RobotStreamOptions& o
 // ---------------------------------------------------------------- RobotStream
 
 namespace {
+// A frame refused with these was not processed by this replica, and another
+// (or this one, a moment later) may: reconnect and send it again.
+bool RefusedHere(int code) {
+  return code == static_cast<int>(grpc::StatusCode::UNAVAILABLE) ||
+         code == static_cast<int>(grpc::StatusCode::ABORTED);
+}
+
 bool Retryable(grpc::StatusCode code) {
   switch (code) {
     case grpc::StatusCode::UNAVAILABLE:
@@ -278,8 +292,17 @@ void RobotStream::Run() {
       backoff = std::min(options_.reconnect_max, backoff * 2);
       continue;
     }
+    std::string robot_id = options_.session_id;
+    if (robot_id.empty()) {
+      // The proxy routes the stream by it: known once the first frame is.
+      std::unique_lock lock(mutex_);
+      writer_cv_.wait(lock, [&] { return closing_ || !unanswered_.empty(); });
+      if (closing_) return;
+      robot_id = unanswered_.front()->session_id();
+    }
     grpc::ClientContext context;
     prepare_(&context);
+    context.AddMetadata("x-robot-id", robot_id);
     {
       std::lock_guard lock(mutex_);
       if (closing_) return;
@@ -297,6 +320,15 @@ void RobotStream::Run() {
     std::thread reader([&] {
       v1::Localization r;
       while (rw->Read(&r)) {
+        if (r.has_error() && RefusedHere(r.error().code())) {
+          // Not an answer: this frame and the ones after it go again, on a new call.
+          {
+            std::lock_guard lock(mutex_);
+            ++stats_.refused_retried;
+          }
+          context.TryCancel();
+          break;
+        }
         got_reply = true;
         std::unique_lock lock(mutex_);
         // Results come in write order; match by sequence to be safe.

@@ -13,7 +13,9 @@
 //   ulysse::v1::Localization result;
 //   stream->Next(&result, std::chrono::seconds(5));
 //
-// Every unary call gets the options' deadline; every call carries the token.
+// Every unary call gets the options' deadline; every call carries the token,
+// and every call about a session its id as `x-robot-id` metadata: a proxy in
+// front of several replicas routes a robot's calls by it (deploy/haproxy).
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -46,7 +48,8 @@ struct ClientOptions {
   std::chrono::milliseconds keepalive_timeout{5000};
   int max_message_bytes = 16 << 20;
   // Unary calls failing with UNAVAILABLE (e.g. the first call on a connection
-  // to a restarted server) are retried up to 4 attempts with backoff. Safe:
+  // to a restarted server) or ABORTED (a replica that lost the session) are
+  // retried up to 4 attempts with backoff. Safe:
   // frames carry sequence numbers, uploads are content-addressed; a retried
   // CreateSession/DeleteSession may answer ALREADY_EXISTS/NOT_FOUND.
   bool retry_unavailable = true;
@@ -70,6 +73,9 @@ struct RobotStreamOptions {
   // thread wake-up per frame). It must neither call the stream nor throw; it
   // has returned for every result once Close() returns.
   std::function<void(v1::Localization)> on_result;
+  // The stream's x-robot-id; empty: the first frame's session id (the call
+  // then starts with the first Send).
+  std::string session_id;
 };
 
 struct RobotStreamStats {
@@ -78,10 +84,16 @@ struct RobotStreamStats {
   int64_t answered = 0;    // results delivered
   int64_t reconnects = 0;
   int64_t resent = 0;      // frames written again after a reconnection
+  // Frames a replica answered UNAVAILABLE or ABORTED (shutting down, the
+  // session served elsewhere, the store away): not delivered, the stream
+  // reconnected and sent them again.
+  int64_t refused_retried = 0;
 };
 
 // A robot's stream of frames for one session. Frames are answered in order;
-// after a dropped connection or a server restart it reconnects (with
+// after a dropped connection, a server restart, or a frame refused with
+// UNAVAILABLE or ABORTED (the replica cannot serve the session now; through
+// a proxy the next connection may reach another one) it reconnects (with
 // backoff) and resends every unanswered frame: the server's sequence numbers
 // make that exactly-once (already processed frames come back `replayed`).
 class RobotStream {
