@@ -16,6 +16,16 @@ else()
   set_target_properties(bench_image_decode PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
 
+# bench_ha (issue 11): the replicas, PostgreSQL and HAProxy of the `ha`
+# tests (tests/support), driven for throughput and failover figures.
+if(TARGET ulysse_server AND TARGET GTest::gtest)
+  target_link_libraries(bench_ha PRIVATE ulysse_server ulysse_client ulysse_sequence_messages GTest::gtest)
+  target_compile_definitions(bench_ha PRIVATE ULYSSE_BINARY_DIR="${CMAKE_BINARY_DIR}" ULYSSE_SOURCE_DIR="${ULYSSE_ROOT}")
+  add_dependencies(bench_ha ulysse-server ulysse)
+else()
+  set_target_properties(bench_ha PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
+
 # bench_visp_compare (issue 3, d): ViSP's edge tracker side by side, when
 # libvisp-dev is installed (scripts/setup --bench). VISPConfig.cmake sets
 # CMAKE_CXX_STANDARD and appends -fopenmp -fPIC to CMAKE_CXX_FLAGS in the

@@ -176,7 +176,15 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   std::atomic<int> holds_{0};
 
  private:
+  // Runs on a worker or the committer. Its Act may Finish the call, after
+  // which gRPC runs OnDone on its own thread: the hold keeps OnDone from
+  // deleting the stream until this has let go of the lock.
   void Completed(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
+    holds_++;
+    CompletedHeld(index, sequence, s, std::move(r));
+    holds_--;
+  }
+  void CompletedHeld(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
     std::unique_lock lock(mutex_);
     --in_flight_;
     if (!s.ok()) {

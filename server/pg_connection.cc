@@ -121,7 +121,7 @@ PGconn* PgConnection::Connected() {
   // forever, and a name in pg_stat_activity.
   const char* keywords[] = {"connect_timeout", "keepalives_idle", "keepalives_interval", "keepalives_count",
                             "options", "application_name", "dbname", nullptr};
-  const char* values[] = {"2", "10", "2", "3", "-c statement_timeout=10000", "ulysse-server", target_.uri.c_str(),
+  const char* values[] = {"2", "10", "2", "3", "-c statement_timeout=10000 -c client_min_messages=warning", "ulysse-server", target_.uri.c_str(),
                           nullptr};
   conn_ = PQconnectdbParams(keywords, values, /*expand_dbname=*/1);
   if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {

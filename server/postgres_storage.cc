@@ -1,5 +1,6 @@
 #include "server/postgres_storage.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 #include <thread>
@@ -108,16 +109,25 @@ const PgStatement kLeaseHolder{
     "ulysse_lease_holder",
     "SELECT owner, greatest(0, extract(epoch FROM lease_expires_at - now()) * 1000)::int8"
     " FROM sessions WHERE session_id = $1"};
+// Renewing and releasing lock many rows at once: rows that a transaction
+// holds (this replica's group commit, which extends them anyway, or another
+// replica's takeover) are skipped instead of waited for, so that two such
+// statements can never deadlock. Renewal returns the leases found lost.
 const PgStatement kRenewLeases{
     "ulysse_renew_leases",
-    "UPDATE sessions s SET lease_expires_at = now() + $2::int8 * interval '1 millisecond'"
-    " FROM unnest($3::text[], $4::int8[]) AS held(id, epoch)"
-    " WHERE s.session_id = held.id AND s.epoch = held.epoch AND s.owner = $1 RETURNING s.session_id"};
+    "WITH held(id, epoch) AS (SELECT * FROM unnest($3::text[], $4::int8[])),"
+    " mine AS (SELECT s.session_id FROM sessions s JOIN held ON s.session_id = held.id AND s.epoch = held.epoch"
+    "          WHERE s.owner = $1 ORDER BY s.session_id FOR UPDATE OF s SKIP LOCKED),"
+    " renewed AS (UPDATE sessions s SET lease_expires_at = now() + $2::int8 * interval '1 millisecond'"
+    "             FROM mine WHERE s.session_id = mine.session_id RETURNING 1)"
+    " SELECT held.id FROM held WHERE NOT EXISTS (SELECT 1 FROM sessions s"
+    "   WHERE s.session_id = held.id AND s.epoch = held.epoch AND s.owner = $1)"};
 const PgStatement kReleaseLeases{
     "ulysse_release_leases",
-    "UPDATE sessions s SET owner = NULL, lease_expires_at = NULL"
-    " FROM unnest($2::text[], $3::int8[]) AS held(id, epoch)"
-    " WHERE s.session_id = held.id AND s.epoch = held.epoch AND s.owner = $1"};
+    "WITH held(id, epoch) AS (SELECT * FROM unnest($2::text[], $3::int8[])),"
+    " mine AS (SELECT s.session_id FROM sessions s JOIN held ON s.session_id = held.id AND s.epoch = held.epoch"
+    "          WHERE s.owner = $1 ORDER BY s.session_id FOR UPDATE OF s SKIP LOCKED)"
+    " UPDATE sessions s SET owner = NULL, lease_expires_at = NULL FROM mine WHERE s.session_id = mine.session_id"};
 const PgStatement kReleaseAllLeases{"ulysse_release_all_leases",
                                     "UPDATE sessions SET owner = NULL, lease_expires_at = NULL WHERE owner = $1"};
 const PgStatement kProbe{"ulysse_probe", "SELECT 1::int8"};
@@ -322,7 +332,15 @@ void PostgresStorage::CommitFrameAsync(FrameCommit commit, CommitDone done) {
 
 StorageStats PostgresStorage::Stats() { return committer_->Stats(); }
 
-std::vector<StoreError> PostgresStorage::WriteGroup(const std::vector<const FrameCommit*>& group) {
+std::vector<StoreError> PostgresStorage::WriteGroup(const std::vector<const FrameCommit*>& call_order) {
+  // Rows are locked in session order (each session's commits still in call
+  // order), as every other replica's group does: two groups never deadlock.
+  std::vector<size_t> order(call_order.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return call_order[a]->session_id < call_order[b]->session_id; });
+  std::vector<const FrameCommit*> group;
+  for (size_t i : order) group.push_back(call_order[i]);
   std::vector<std::pair<PgStatement, std::vector<PgParam>>> batch;
   batch.reserve(group.size());
   for (const FrameCommit* c : group) {
@@ -360,7 +378,10 @@ std::vector<StoreError> PostgresStorage::WriteGroup(const std::vector<const Fram
                                StoreFailure::kFenced);
     }
   }
-  return outcomes;
+  // Back into call order.
+  std::vector<StoreError> in_call_order(call_order.size());
+  for (size_t i = 0; i < group.size(); ++i) in_call_order[order[i]] = std::move(outcomes[i]);
+  return in_call_order;
 }
 
 LeaseStore::Grant PostgresStorage::AcquireLease(const std::string& session_id, bool force) {
@@ -392,12 +413,8 @@ std::vector<std::string> PostgresStorage::RenewLeases(const std::vector<std::pai
   return WithQueries([&](PgConnection& c) {
     const PgResult r = c.Exec(kRenewLeases, {PgParam::Text(options_.replica_id), PgParam::Int(options_.lease.count()),
                                              PgParam::Text(TextArray(held)), PgParam::Text(EpochArray(held))});
-    std::set<std::string> renewed;
-    for (int i = 0; i < r.Rows(); ++i) renewed.insert(r.Bytes(i, 0));
     std::vector<std::string> lost;
-    for (const auto& [id, epoch] : held) {
-      if (!renewed.count(id)) lost.push_back(id);
-    }
+    for (int i = 0; i < r.Rows(); ++i) lost.push_back(r.Bytes(i, 0));
     return lost;
   });
 }

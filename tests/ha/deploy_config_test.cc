@@ -57,7 +57,8 @@ TEST(DeployConfig, KubernetesManifestsDeclareProbesGraceBudgetsAndScaling) {
     if (entry.path().extension() != ".yaml" || entry.path().filename() == "replica.yaml") continue;
     for (const YAML::Node& doc : YAML::LoadAllFromFile(entry.path().string())) {
       ASSERT_TRUE(doc["kind"]) << entry.path();
-      by_kind[doc["kind"].as<std::string>() + "/" + doc["metadata"]["name"].as<std::string>("")] = doc;
+      const std::string name = doc["metadata"] ? doc["metadata"]["name"].as<std::string>("") : "";
+      by_kind[doc["kind"].as<std::string>() + "/" + name] = doc;
     }
   }
   const YAML::Node deployment = by_kind["Deployment/ulysse-server"];

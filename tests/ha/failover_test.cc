@@ -37,11 +37,12 @@ TEST(HaFailover, KillNineMovesEveryRobotToAnotherReplicaWithinFiveSecondsLosingN
       if (store.Owner(r->session()) == victim_id) served.push_back(r.get());
     }
     const auto killed_at = std::chrono::steady_clock::now();
+    const double killed_unix = UnixNow();
     cluster.replica(victim).Kill();
     for (Robot* r : served) {
       std::optional<Robot::Clock::time_point> resumed;
       const auto deadline = killed_at + std::chrono::seconds(20);  // bounded; the assertion is below
-      while (!(resumed = r->FirstResultAfter(killed_at)) && std::chrono::steady_clock::now() < deadline) {
+      while (!(resumed = r->FirstResultReceivedAfter(killed_unix)) && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
       ASSERT_TRUE(resumed) << r->session() << " got no answer within 20 s of the kill\n" << cluster.Logs();
@@ -53,7 +54,8 @@ TEST(HaFailover, KillNineMovesEveryRobotToAnotherReplicaWithinFiveSecondsLosingN
     }
     std::printf("kill %d: %s served %zu robots\n", kill + 1, victim_id.c_str(), served.size());
     ASSERT_TRUE(cluster.replica(victim).Start());  // same port, same id
-    ASSERT_TRUE(cluster.proxy().WaitUp(3, std::chrono::seconds(20))) << cluster.proxy().Stats();
+    ASSERT_TRUE(cluster.proxy().WaitUp(3, std::chrono::seconds(20)))
+        << cluster.proxy().Stats() << "\n" << cluster.Tails();
     std::this_thread::sleep_for(std::chrono::milliseconds(500 + 300 * kill));  // the next kill at another moment
   }
   for (auto& r : robots) r->Stop();

@@ -272,6 +272,19 @@ class HaCluster {
     o.deadline = std::chrono::seconds(30);
     return o;
   }
+  // The end of each replica's log and whether it still runs: what a failure message shows.
+  std::string Tails() {
+    std::string all;
+    for (int i = 0; i < replicas(); ++i) {
+      int status = 0;
+      ServerProcess& r = *replicas_[i];
+      const bool exited = r.pid() > 0 && waitpid(r.pid(), &status, WNOHANG) == r.pid();
+      const std::string log = r.Log();
+      all += "replica-" + std::to_string(i + 1) + (exited ? " EXITED status " + std::to_string(status) : "") +
+             ":\n" + log.substr(log.size() > 3000 ? log.size() - 3000 : 0) + "\n";
+    }
+    return all;
+  }
   std::string Logs() {
     std::string all;
     for (auto& r : replicas_) all += r->Log();

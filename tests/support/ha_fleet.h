@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <optional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,6 +36,10 @@ inline v1::Localization AsStored(v1::Localization r) {
 
 inline bool SameResult(const v1::Localization& a, const v1::Localization& b) {
   return google::protobuf::util::MessageDifferencer::Equals(AsStored(a), AsStored(b));
+}
+
+inline double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 // Frame k of the ping-pong replay: 0 1 .. n-1 n-2 .. 1 0 1 ..
@@ -95,11 +100,14 @@ class Robot {
     std::lock_guard lock(mutex_);
     return answers_;
   }
-  // The first answer without error after `t`, or nullopt.
-  std::optional<Clock::time_point> FirstResultAfter(Clock::time_point t) const {
+  // When the first frame that a replica received after `t` (unix seconds)
+  // was answered without error, or nullopt: an answer still in transit from
+  // a replica killed at `t` does not count, nor a resend answered from the
+  // history (its receive time is the first one's).
+  std::optional<Clock::time_point> FirstResultReceivedAfter(double t) const {
     std::lock_guard lock(mutex_);
     for (const Answer& a : answers_) {
-      if (a.at > t && !a.result.has_error()) return a.at;
+      if (!a.result.has_error() && a.result.server_receive_unix_s() > t) return a.at;
     }
     return std::nullopt;
   }
