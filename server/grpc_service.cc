@@ -134,6 +134,7 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       timing.receive_unix_s = UnixNow();
       refusal = owner_->SubmitFrame(session_id_, frame->sequence(), [this, frame, index, timing]() mutable {
         timing.started = std::chrono::steady_clock::now();
+        if (Status refused = RefusingAll(); !refused.ok()) return Completed(index, frame->sequence(), refused, {});
         ProcessFrameGuarded(owner_->service_, *frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
           Completed(index, frame->sequence(), s, std::move(r));
         });
@@ -187,6 +188,9 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   void CompletedHeld(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
     std::unique_lock lock(mutex_);
     --in_flight_;
+    if ((s.error_code() == StatusCode::UNAVAILABLE || s.error_code() == StatusCode::ABORTED) && refusing_all_.ok()) {
+      refusing_all_ = s;
+    }
     if (!s.ok()) {
       owner_->Refused("Localize", s);
       r.Clear();
@@ -197,6 +201,16 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
     }
     done_[index] = std::move(r);
     Act(lock);
+  }
+
+  // After a frame refused UNAVAILABLE or ABORTED (this replica cannot serve
+  // the session now) the client sends it again, on a new call: the frames
+  // behind it on this stream are refused the same way, unprocessed, so that
+  // none of them is processed ahead of it (which would make its resend too
+  // old to be processed).
+  Status RefusingAll() {
+    std::lock_guard lock(mutex_);
+    return refusing_all_;
   }
 
   // Decides under the lock, then starts the gRPC operations without it.
@@ -245,6 +259,7 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   int in_flight_ = 0;
   bool reading_ = false, writing_ = false, reads_done_ = false, draining_ = false, broken_ = false;
   bool finished_ = false;
+  Status refusing_all_;
 };
 
 GrpcService::GrpcService(SessionService* service, WorkerPool* pool, const Authenticator* auth, Metrics* metrics,

@@ -43,20 +43,15 @@ endforeach()
 if(ULYSSE_BUILD_SERVER)
   # The service: unit tests of its parts and end-to-end tests that start the
   # real ulysse-server binary on loopback.
-  ulysse_add_tests(server ulysse_server ulysse_client ulysse_sequence_messages ulysse_sim)
-  file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
-  foreach(src ${server_tests})
-    get_filename_component(stem ${src} NAME_WE)
-    add_dependencies(server_${stem} ulysse-server ulysse)
-  endforeach()
-
-  # Several replicas, one store: real PostgreSQL, ulysse-server replicas and
-  # HAProxy with deploy/haproxy/haproxy.cfg, on loopback (label `ha`).
-  ulysse_add_tests(ha ulysse_server ulysse_client ulysse_sequence_messages ulysse_sim)
-  file(GLOB ha_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ha/*_test.cc)
-  foreach(src ${ha_tests})
-    get_filename_component(stem ${src} NAME_WE)
-    add_dependencies(ha_${stem} ulysse-server ulysse)
+  # Several replicas, one store (`ha`): real PostgreSQL, ulysse-server
+  # replicas and HAProxy with deploy/haproxy/haproxy.cfg, on loopback.
+  foreach(folder server ha)
+    ulysse_add_tests(${folder} ulysse_server ulysse_client ulysse_sequence_messages ulysse_sim)
+    file(GLOB folder_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+    foreach(src ${folder_tests})
+      get_filename_component(stem ${src} NAME_WE)
+      add_dependencies(${folder}_${stem} ulysse-server ulysse)
+    endforeach()
   endforeach()
 
   # find_package(ulysse) as another project sees it: install this (built) tree

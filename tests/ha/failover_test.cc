@@ -20,10 +20,8 @@ TEST(HaFailover, KillNineMovesEveryRobotToAnotherReplicaWithinFiveSecondsLosingN
   constexpr int kRobots = 8;
   constexpr int kKills = 5;
   HaCluster cluster(3, kKeepEveryResult);
-  ASSERT_TRUE(cluster.Start());
-  ASSERT_TRUE(CreateFleetSessions(cluster, kRobots));
-  auto robots = StartFleet(cluster, kRobots);
-  ASSERT_TRUE(WaitAnswers(robots, 5)) << cluster.Logs();
+  std::vector<std::unique_ptr<Robot>> robots;
+  ASSERT_TRUE(StartFleet(cluster, kRobots, &robots));
   StoreReader store(cluster.postgres().uri());
 
   std::vector<double> failover_s;

@@ -36,19 +36,6 @@ inline ::testing::AssertionResult CreateFleetSessions(HaCluster& cluster, int n)
   return ::testing::AssertionSuccess();
 }
 
-inline std::vector<std::unique_ptr<Robot>> StartFleet(HaCluster& cluster, int n, double rate_hz = 10) {
-  std::vector<std::unique_ptr<Robot>> robots;
-  RobotStreamOptions options;
-  // Retry quickly: the lease, not the client's backoff, should set the failover time.
-  options.reconnect_max = std::chrono::milliseconds(500);
-  for (int i = 0; i < n; ++i) {
-    robots.push_back(std::make_unique<Robot>(cluster.ProxyOptions(), AirlockRun(), RawAirlockImages(),
-                                             "robot-" + std::to_string(i)));
-    robots.back()->Start(rate_hz, options);
-  }
-  return robots;
-}
-
 // Waits (bounded) until every robot has at least `n` answers.
 inline bool WaitAnswers(const std::vector<std::unique_ptr<Robot>>& robots, size_t n,
                         std::chrono::seconds timeout = std::chrono::seconds(60)) {
@@ -60,6 +47,23 @@ inline bool WaitAnswers(const std::vector<std::unique_ptr<Robot>>& robots, size_
     }
   }
   return true;
+}
+
+// Starts the cluster and `n` robots streaming at 10 Hz through the proxy,
+// each answered a few times already.
+inline ::testing::AssertionResult StartFleet(HaCluster& cluster, int n, std::vector<std::unique_ptr<Robot>>* robots) {
+  if (auto s = cluster.Start(); !s) return s;
+  if (auto s = CreateFleetSessions(cluster, n); !s) return s;
+  RobotStreamOptions options;
+  // Retry quickly: the lease, not the client's backoff, should set the failover time.
+  options.reconnect_max = std::chrono::milliseconds(500);
+  for (int i = 0; i < n; ++i) {
+    robots->push_back(std::make_unique<Robot>(cluster.ProxyOptions(), AirlockRun(), RawAirlockImages(),
+                                              "robot-" + std::to_string(i)));
+    robots->back()->Start(10, options);
+  }
+  if (!WaitAnswers(*robots, 5)) return ::testing::AssertionFailure() << "the fleet got no answers: " << cluster.Tails();
+  return ::testing::AssertionSuccess();
 }
 
 struct Accuracy {

@@ -12,10 +12,8 @@ namespace {
 TEST(HaRollingRestart, SigtermEachReplicaInTurnRobotsSeeOnlyRetriedUnavailableNothingLost) {
   constexpr int kRobots = 8;
   HaCluster cluster(3, kKeepEveryResult);
-  ASSERT_TRUE(cluster.Start());
-  ASSERT_TRUE(CreateFleetSessions(cluster, kRobots));
-  auto robots = StartFleet(cluster, kRobots);
-  ASSERT_TRUE(WaitAnswers(robots, 5)) << cluster.Logs();
+  std::vector<std::unique_ptr<Robot>> robots;
+  ASSERT_TRUE(StartFleet(cluster, kRobots, &robots));
   for (int i = 0; i < cluster.replicas(); ++i) {
     EXPECT_EQ(cluster.replica(i).Stop(), 0) << "replica " << i + 1 << " did not exit 0 on SIGTERM";
     EXPECT_NE(cluster.replica(i).Log().find("\"event\":\"leases_released\""), std::string::npos);

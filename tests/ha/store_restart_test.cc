@@ -11,10 +11,8 @@ namespace {
 TEST(HaStoreRestart, PostgresRestartedUnderLoadRefusesWhileDownRecoversByItselfLosesNothing) {
   constexpr int kRobots = 4;
   HaCluster cluster(3, kKeepEveryResult);
-  ASSERT_TRUE(cluster.Start());
-  ASSERT_TRUE(CreateFleetSessions(cluster, kRobots));
-  auto robots = StartFleet(cluster, kRobots);
-  ASSERT_TRUE(WaitAnswers(robots, 5)) << cluster.Logs();
+  std::vector<std::unique_ptr<Robot>> robots;
+  ASSERT_TRUE(StartFleet(cluster, kRobots, &robots));
 
   int64_t refused_before = 0;
   for (const auto& r : robots) refused_before += r->stats().refused_retried;
