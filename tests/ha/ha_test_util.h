@@ -21,6 +21,20 @@ inline const std::vector<v1::Image>& RawAirlockImages() {
   return images;
 }
 
+// Frame k of the ping-pong airlock run for `session`, raw.
+inline v1::Frame AirlockFrame(const std::string& session, int64_t k) {
+  const Sequence& seq = AirlockRun();
+  const size_t index = PingPongIndex(k, seq.frames.size());
+  return cli::FrameFromSequence(seq, index, k, session, RawAirlockImages()[index]);
+}
+
+// Direct to one replica, bypassing the proxy, each refusal seen (not retried).
+inline ClientOptions DirectTo(const ServerProcess& replica) {
+  ClientOptions o = replica.Options();
+  o.retry_unavailable = false;
+  return o;
+}
+
 // Uploads the airlock model and creates `n` sessions robot-0.. through the proxy.
 inline ::testing::AssertionResult CreateFleetSessions(HaCluster& cluster, int n) {
   const Sequence& seq = AirlockRun();

@@ -12,20 +12,13 @@
 namespace ulysse::testing {
 namespace {
 
-ClientOptions Direct(const ServerProcess& replica) {
-  ClientOptions o = replica.Options();
-  o.retry_unavailable = false;  // see each refusal, not the retries
-  return o;
-}
-
 TEST(HaSplitBrain, TwoReplicasOnOneSessionOneIsRefusedAndTheStateNeverForks) {
   HaCluster cluster(2, kKeepEveryResult);
   ASSERT_TRUE(cluster.Start());
   ASSERT_TRUE(CreateFleetSessions(cluster, 1));
   const Sequence& seq = AirlockRun();
-  const auto& images = RawAirlockImages();
-  auto frame = [&](int64_t k) { return cli::FrameFromSequence(seq, PingPongIndex(k, seq.frames.size()), k, "robot-0", images[PingPongIndex(k, seq.frames.size())]); };
-  Client a(Direct(cluster.replica(0))), b(Direct(cluster.replica(1)));
+  auto frame = [](int64_t k) { return AirlockFrame("robot-0", k); };
+  Client a(DirectTo(cluster.replica(0))), b(DirectTo(cluster.replica(1)));
   std::map<int64_t, v1::Localization> answered;  // what the robot was told, by frame
 
   for (int64_t k = 0; k < 4; ++k) {
