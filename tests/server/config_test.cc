@@ -78,3 +78,40 @@ TEST(ServerConfig, ErrorsNameTheKeyOrFlag) {
 
 }  // namespace
 }  // namespace ulysse::server
+
+namespace ulysse::server {
+namespace {
+
+TEST(ServerConfig, SharedStoreFlagsAndKeys) {
+  ServerConfig c;
+  int code = -1;
+  ASSERT_TRUE(Parse({}, &c, &code));
+  EXPECT_TRUE(c.store.empty());  // SQLite in --data-dir, as before
+  EXPECT_EQ(c.lease_ms, 2000);
+  EXPECT_EQ(c.lease_renew_ms, 500);
+  TempDir dir;
+  const auto file = dir.path() / "replica.yaml";
+  std::ofstream(file) << "store: postgresql://ulysse@db:5432/fleet\nreplica_id: r7\nlease_ms: 3000\n";
+  ASSERT_TRUE(Parse({"--config", file.string(), "--lease-renew-ms", "1000"}, &c, &code));
+  EXPECT_EQ(c.store, "postgresql://ulysse@db:5432/fleet");
+  EXPECT_EQ(c.replica_id, "r7");
+  EXPECT_EQ(c.lease_ms, 3000);
+  EXPECT_EQ(c.lease_renew_ms, 1000);
+  auto error = [&](std::vector<std::string> args) {
+    try {
+      ServerConfig ignored;
+      Parse(std::move(args), &ignored, &code);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error({"--lease-ms", "2000", "--lease-renew-ms", "1500"}),
+            "--lease-renew-ms: must be >= 10 and at most half of --lease-ms (2000), got 1500");
+  EXPECT_NE(error({"--store", "sqlite:///x.db"}).find("--store: 'sqlite:///x.db' is not a PostgreSQL URI"),
+            std::string::npos);
+  EXPECT_NE(error({"--store", "postgresql://u:secret@h:port/db"}).find("--store: the port"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ulysse::server
