@@ -30,7 +30,9 @@ TEST(DeployConfig, ReplicaConfigsLoadWithAValidStore) {
   for (const char* file : {"replica.yaml", "k8s/replica.yaml", "ulysse-server.yaml"}) {
     server::ServerConfig config;
     ASSERT_NO_THROW(server::LoadServerConfigFile((kDeploy / file).string(), &config)) << file;
-    if (!config.store.empty()) EXPECT_NO_THROW(server::ParsePgUri(config.store)) << file;
+    if (!config.store.empty()) {
+      EXPECT_NO_THROW(server::ParsePgUri(config.store)) << file;
+    }
   }
 }
 
