@@ -43,6 +43,26 @@ const char* CodeName(StatusCode code) {
 const Status kDraining{StatusCode::UNAVAILABLE, "the server is shutting down"};
 const Status kBusy{StatusCode::RESOURCE_EXHAUSTED, "the server is at capacity (worker queue full); retry later"};
 
+// Runs a frame's processing on a worker. A store read that fails in it (the
+// shared store unreachable) answers the frame UNAVAILABLE instead of ending
+// the worker; `done` is called once either way.
+void ProcessFrameGuarded(SessionService* service, const v1::Frame& frame, const FrameTiming& timing,
+                         SessionService::FrameDone done) {
+  auto answered = std::make_shared<std::atomic<bool>>(false);
+  auto once = [answered, done](const Status& s, v1::Localization r) {
+    if (!answered->exchange(true)) done(s, std::move(r));
+  };
+  try {
+    service->ProcessFrame(frame, timing, once);
+  } catch (const StoreUnavailable& e) {
+    once(Status(StatusCode::UNAVAILABLE, std::string(e.what()) + "; the frame was not processed: send it again"),
+         v1::Localization());
+  } catch (const std::exception& e) {
+    LogError("handler_exception", {{"rpc", "Localize"}, {"what", e.what()}});
+    once(Status(StatusCode::INTERNAL, std::string("internal error: ") + e.what()), v1::Localization());
+  }
+}
+
 }  // namespace
 
 // A unary call's reactor (instead of DefaultReactor) so that the service
@@ -114,7 +134,8 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       timing.receive_unix_s = UnixNow();
       refusal = owner_->SubmitFrame(session_id_, frame->sequence(), [this, frame, index, timing]() mutable {
         timing.started = std::chrono::steady_clock::now();
-        owner_->service_->ProcessFrame(*frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
+        if (Status refused = RefusingAll(); !refused.ok()) return Completed(index, frame->sequence(), refused, {});
+        ProcessFrameGuarded(owner_->service_, *frame, timing, [this, index, frame](const Status& s, v1::Localization r) {
           Completed(index, frame->sequence(), s, std::move(r));
         });
       });
@@ -156,9 +177,20 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   std::atomic<int> holds_{0};
 
  private:
+  // Runs on a worker or the committer. Its Act may Finish the call, after
+  // which gRPC runs OnDone on its own thread: the hold keeps OnDone from
+  // deleting the stream until this has let go of the lock.
   void Completed(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
+    holds_++;
+    CompletedHeld(index, sequence, s, std::move(r));
+    holds_--;
+  }
+  void CompletedHeld(uint64_t index, int64_t sequence, const Status& s, v1::Localization r) {
     std::unique_lock lock(mutex_);
     --in_flight_;
+    if ((s.error_code() == StatusCode::UNAVAILABLE || s.error_code() == StatusCode::ABORTED) && refusing_all_.ok()) {
+      refusing_all_ = s;
+    }
     if (!s.ok()) {
       owner_->Refused("Localize", s);
       r.Clear();
@@ -169,6 +201,16 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
     }
     done_[index] = std::move(r);
     Act(lock);
+  }
+
+  // After a frame refused UNAVAILABLE or ABORTED (this replica cannot serve
+  // the session now) the client sends it again, on a new call: the frames
+  // behind it on this stream are refused the same way, unprocessed, so that
+  // none of them is processed ahead of it (which would make its resend too
+  // old to be processed).
+  Status RefusingAll() {
+    std::lock_guard lock(mutex_);
+    return refusing_all_;
   }
 
   // Decides under the lock, then starts the gRPC operations without it.
@@ -217,6 +259,7 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   int in_flight_ = 0;
   bool reading_ = false, writing_ = false, reads_done_ = false, draining_ = false, broken_ = false;
   bool finished_ = false;
+  Status refusing_all_;
 };
 
 GrpcService::GrpcService(SessionService* service, WorkerPool* pool, const Authenticator* auth, Metrics* metrics,
@@ -276,6 +319,8 @@ grpc::ServerUnaryReactor* GrpcService::Unary(grpc::CallbackServerContext* ctx, c
       Status result;
       try {
         result = fn();
+      } catch (const StoreUnavailable& e) {
+        result = Status(StatusCode::UNAVAILABLE, std::string(e.what()) + "; retry");
       } catch (const std::exception& e) {
         LogError("handler_exception", {{"rpc", rpc}, {"what", e.what()}});
         result = Status(StatusCode::INTERNAL, std::string("internal error: ") + e.what());
@@ -344,7 +389,7 @@ grpc::ServerUnaryReactor* GrpcService::LocalizeFrame(grpc::CallbackServerContext
     timing.receive_unix_s = UnixNow();
     s = SubmitFrame(req->session_id(), req->sequence(), [this, reactor, req, resp, timing]() mutable {
       timing.started = std::chrono::steady_clock::now();
-      service_->ProcessFrame(*req, timing, [this, reactor, resp](const Status& st, v1::Localization r) {
+      ProcessFrameGuarded(service_, *req, timing, [this, reactor, resp](const Status& st, v1::Localization r) {
         if (st.ok()) {
           *resp = std::move(r);
         } else {
