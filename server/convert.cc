@@ -196,6 +196,10 @@ bool ToOdometry(const v1::Frame& frame, Odometry* out, std::string* error) {
 bool ToTrackerConfig(const std::string& yaml, const std::string& field, TrackerConfig* out,
                      std::string* error) {
   TrackerConfig config;
+  // A server never relocalizes on a frame worker: it runs them in the
+  // background (server/relocalization_queue.h) unless the session says
+  // "inline" or "off".
+  config.relocalization.mode = "deferred";
   if (!yaml.empty()) {
     try {
       const YAML::Node node = YAML::Load(yaml);
@@ -276,7 +280,58 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   t->set_m3_ms(r.times.m3_ms);
   t->set_m4_ms(r.times.m4_ms);
   t->set_track_ms(r.times.total_ms);
+  t->set_integrity_ms(r.times.integrity_ms);
+  t->set_relocalize_ms(r.times.relocalize_ms);
   out->set_path(r.path);
+  const IntegrityFigures& f = r.integrity;
+  auto* g = out->mutable_integrity();
+  g->set_fused(f.fused);
+  g->set_from_odometry(f.from_odometry);
+  g->set_innovation_sigma(f.innovation_sigma);
+  g->set_innovation_gate(f.innovation_gate);
+  g->set_position_sigma_m(f.position_sigma_m);
+  g->set_rotation_sigma_deg(f.rotation_sigma_deg);
+  g->set_image_position_sigma_m(f.image_position_sigma_m);
+  g->set_image_rotation_sigma_deg(f.image_rotation_sigma_deg);
+  g->set_coverage(f.coverage);
+  g->set_spread(f.spread);
+  g->set_support_px(f.support_px);
+  g->set_rival_ratio(f.rival_ratio);
+  g->set_rival_distance_m(f.rival_distance_m);
+  g->set_rival_angle_deg(f.rival_angle_deg);
+  g->set_rival_excluded(f.rival_excluded);
+  g->set_rivals_checked(f.rivals_checked);
+  g->set_odometry_scale(f.odometry_scale);
+  g->set_odometry_rotation_scale(f.odometry_rotation_scale);
+  g->set_confirming(f.confirming);
+  out->clear_last_trusted_world_from_cam();
+  if (r.has_last_trusted) {
+    FromRigid3(r.last_trusted_world_from_cam, out->mutable_last_trusted_world_from_cam());
+    out->set_last_trusted_age_frames(r.last_trusted_age_frames);
+    out->set_last_trusted_age_s(r.last_trusted_age_s);
+  }
+  out->set_localizing(r.wants_relocalization);
+  out->clear_relocalization();
+  if (r.relocalization) FromRelocalizeResult(*r.relocalization, out->mutable_relocalization());
+}
+
+void FromRelocalizeResult(const RelocalizeResult& r, v1::Relocalization* out) {
+  switch (r.status) {
+    case RelocalizeStatus::kOk: out->set_status(v1::RELOCALIZATION_STATUS_OK); break;
+    case RelocalizeStatus::kAmbiguous: out->set_status(v1::RELOCALIZATION_STATUS_AMBIGUOUS); break;
+    case RelocalizeStatus::kFailed: out->set_status(v1::RELOCALIZATION_STATUS_FAILED); break;
+  }
+  out->set_reason(r.reason);
+  out->set_time_ms(r.time_ms);
+  out->clear_hypotheses();
+  for (const PoseHypothesis& h : r.hypotheses) {
+    auto* p = out->add_hypotheses();
+    FromRigid3(h.world_from_cam, p->mutable_world_from_cam());
+    p->set_score(h.support_px);
+    p->set_matches(h.matches);
+    p->set_mean_error_px(h.mean_error_px);
+    p->set_coverage(h.coverage);
+  }
 }
 
 void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) {
@@ -301,6 +356,31 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   FromRigid3(s.last_motion, out->mutable_last_motion());
   out->set_consecutive_lost(s.consecutive_lost);
   out->set_steps(s.steps);
+  out->set_reset_pending(s.reset_pending);
+  auto* f = out->mutable_filter();
+  f->set_valid(s.filter.valid);
+  FromRigid3(s.filter.world_from_cam, f->mutable_world_from_cam());
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) f->add_covariance(s.filter.covariance(i, j));
+  }
+  f->set_translation_information(s.filter.translation_information);
+  f->set_translation_sum(s.filter.translation_sum);
+  f->set_rotation_information(s.filter.rotation_information);
+  f->set_rotation_sum(s.filter.rotation_sum);
+  f->set_steps_since_fused(s.filter.steps_since_fused);
+  f->set_distance_since_fused_m(s.filter.distance_since_fused_m);
+  out->set_previous_fused(s.previous_fused);
+  if (s.has_trusted) FromRigid3(s.last_trusted, out->mutable_last_trusted());
+  out->set_last_trusted_step(s.last_trusted_step);
+  out->set_last_trusted_time(s.last_trusted_time);
+  out->set_consecutive_rejected(s.consecutive_rejected);
+  out->set_confirm_remaining(s.confirm_remaining);
+  out->set_global_pending(s.global_pending);
+  for (const StepMotion& m : s.recent_motions) {
+    auto* r = out->add_recent_motions();
+    r->set_step(m.step);
+    if (m.has_odometry) FromRigid3(m.prev_robot_from_robot, r->mutable_prev_robot_from_robot());
+  }
 }
 
 bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, std::string* error) {
@@ -330,6 +410,50 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   if (!ToRigid3(s.last_motion(), "state.last_motion", &state.last_motion, error)) return false;
   state.consecutive_lost = s.consecutive_lost();
   state.steps = s.steps();
+  state.reset_pending = s.reset_pending();
+  // A state written before the integrity fields has no filter: it starts
+  // from the last pose, as after a reset.
+  if (s.has_filter()) {
+    const auto& f = s.filter();
+    if (f.covariance_size() != 36) {
+      *error = "state.filter.covariance has " + std::to_string(f.covariance_size()) + " values, expected 36";
+      return false;
+    }
+    state.filter.valid = f.valid();
+    if (!ToRigid3(f.world_from_cam(), "state.filter.world_from_cam", &state.filter.world_from_cam, error)) return false;
+    for (int i = 0; i < 36; ++i) state.filter.covariance(i / 6, i % 6) = f.covariance(i);
+    state.filter.translation_information = f.translation_information();
+    state.filter.translation_sum = f.translation_sum();
+    state.filter.rotation_information = f.rotation_information();
+    state.filter.rotation_sum = f.rotation_sum();
+    state.filter.steps_since_fused = f.steps_since_fused();
+    state.filter.distance_since_fused_m = f.distance_since_fused_m();
+    if (!state.filter.covariance.allFinite() || !(state.filter.translation_information > 0) ||
+        !(state.filter.rotation_information > 0)) {
+      *error = "state.filter is not finite";
+      return false;
+    }
+  }
+  state.previous_fused = s.previous_fused();
+  if (s.has_last_trusted()) {
+    if (!ToRigid3(s.last_trusted(), "state.last_trusted", &state.last_trusted, error)) return false;
+    state.has_trusted = true;
+  }
+  state.last_trusted_step = s.last_trusted_step();
+  state.last_trusted_time = s.last_trusted_time();
+  state.consecutive_rejected = s.consecutive_rejected();
+  state.confirm_remaining = s.confirm_remaining();
+  state.global_pending = s.global_pending();
+  for (const auto& m : s.recent_motions()) {
+    StepMotion sm;
+    sm.step = m.step();
+    sm.has_odometry = m.has_prev_robot_from_robot();
+    if (sm.has_odometry && !ToRigid3(m.prev_robot_from_robot(), "state.recent_motions", &sm.prev_robot_from_robot,
+                                     error)) {
+      return false;
+    }
+    state.recent_motions.push_back(sm);
+  }
   *out = std::move(state);
   return true;
 }

@@ -44,6 +44,7 @@ TrackStatus ToTrackStatus(v1::TrackStatus status);
 // Fills every field of *out that the tracker's result defines (not the
 // session id, sequence, timestamps or server-side times).
 void FromStepResult(const StepResult& result, v1::Localization* out);
+void FromRelocalizeResult(const RelocalizeResult& result, v1::Relocalization* out);
 
 void FromLocalizerState(const LocalizerState& state, internal::LocalizerState* out);
 // Stored state: validated like input (a corrupt store must not crash).

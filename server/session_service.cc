@@ -129,7 +129,43 @@ bool ParseModel(const v1::UploadModelRequest& request, v1::ModelFormat format, S
 }
 
 SessionService::SessionService(Storage* storage, Metrics* metrics, ServiceOptions options)
-    : storage_(storage), metrics_(metrics), options_(std::move(options)) {}
+    : storage_(storage), metrics_(metrics), options_(std::move(options)),
+      relocalizations_(std::make_unique<RelocalizationQueue>()) {}
+
+Status SessionService::PrepareLocalizer(Runtime& rt) {
+  // The camera's height and tilt for planar global localization: from the
+  // mount, else from the session's pose (a session created with one).
+  const v1::Session& s = rt.record.session();
+  if (s.motion().has_robot_from_cam()) {
+    rt.localizer->SetCameraLevel(LevelOfMount(rt.motion.robot_from_cam));
+  } else if (s.initial_method() != "global") {
+    Rigid3 pose;
+    std::string error;
+    if (ToRigid3(s.world_from_cam(), "world_from_cam", &pose, &error)) {
+      rt.localizer->SetCameraLevel(LevelOfPose(pose, rt.motion.up));
+    }
+  }
+  return Status::OK;
+}
+
+void SessionService::SubmitRelocalization(const std::shared_ptr<Runtime>& rt, int64_t sequence) {
+  std::optional<RelocalizationRequest> request = rt->localizer->TakeRelocalizationRequest();
+  if (!request) return;
+  const std::string id = rt->record.session().session_id();
+  std::weak_ptr<Runtime> weak = rt;
+  auto shared_request = std::make_shared<RelocalizationRequest>(std::move(*request));
+  relocalizations_->Submit(id, [weak, shared_request, sequence] {
+    const auto t0 = std::chrono::steady_clock::now();
+    RelocalizeResult r = shared_request->relocalizer->Run(std::move(shared_request->segments));
+    r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (auto rt = weak.lock()) {
+      std::lock_guard lock(rt->mutex);
+      rt->relocalized = std::move(r);
+      rt->relocalized_step = shared_request->step;
+      rt->relocalized_sequence = sequence;
+    }
+  });
+}
 
 int SessionService::ActiveSessions() const {
   std::lock_guard lock(mutex_);
@@ -295,8 +331,12 @@ Status SessionService::CreateSession(const v1::CreateSessionRequest& request, v1
   if (!ToTrackerConfig(request.tracker_config_yaml(), "tracker_config_yaml", &rt->config, &error)) {
     return Invalid(error);
   }
-  if (request.initial_case() == v1::CreateSessionRequest::INITIAL_NOT_SET) {
-    return Invalid("initial: one of initial_world_from_cam or initial_correspondences is required");
+  const bool global = request.initial_case() == v1::CreateSessionRequest::INITIAL_NOT_SET;
+  if (global && rt->motion.model == MotionModel::kPlanar && !request.motion().has_robot_from_cam()) {
+    return Invalid(
+        "motion.robot_from_cam: a planar session created without a pose localizes itself, and needs the camera "
+        "mount (robot frame on the floor, y up) for the camera's height and tilt; or give "
+        "initial_world_from_cam or initial_correspondences");
   }
   if (Status s = LoadModel(request.model_id(), "model_id", &rt->model); !s.ok()) return s;
   if (storage_->CountSessions() >= options_.max_sessions) {
@@ -317,7 +357,9 @@ Status SessionService::CreateSession(const v1::CreateSessionRequest& request, v1
   const v1::Pose* pose = request.has_initial_world_from_cam() ? &request.initial_world_from_cam() : nullptr;
   const v1::Correspondences* corr =
       request.has_initial_correspondences() ? &request.initial_correspondences() : nullptr;
-  if (pose) {
+  if (global) {
+    session.set_initial_method("global");
+  } else if (pose) {
     std::string e;
     if (!ToRigid3(*pose, "initial_world_from_cam", &world_from_cam, &e)) return Invalid(e);
     session.set_initial_method("pose");
@@ -326,9 +368,16 @@ Status SessionService::CreateSession(const v1::CreateSessionRequest& request, v1
   }
   rt->localizer = std::make_unique<Localizer>(rt->model, rt->camera, rt->config, rt->motion);
   if (auto why = rt->localizer->Check()) return Invalid("tracker_config_yaml: " + *why);
-  rt->localizer->Reset(world_from_cam);
   FromRigid3(world_from_cam, session.mutable_world_from_cam());
-  session.set_status(v1::TRACK_STATUS_OK);
+  if (Status s = PrepareLocalizer(*rt); !s.ok()) return s;
+  if (global) {
+    rt->localizer->ResetGlobal();
+    session.set_status(v1::TRACK_STATUS_LOST);
+    session.set_reason("no pose yet: the session localizes itself from its first frames");
+  } else {
+    rt->localizer->Reset(world_from_cam);
+    session.set_status(v1::TRACK_STATUS_OK);
+  }
   session.set_last_sequence(-1);
   const double now = UnixNow();
   session.set_created_unix_s(now);
@@ -391,6 +440,7 @@ Status SessionService::GetRuntime(const std::string& session_id, const std::stri
   if (!ToLocalizerState(rt->record.state(), &state, &error)) return {StatusCode::DATA_LOSS, corrupt + error};
   rt->localizer = std::make_unique<Localizer>(rt->model, rt->camera, rt->config, rt->motion);
   rt->localizer->Restore(state);
+  if (Status st = PrepareLocalizer(*rt); !st.ok()) return st;
   for (auto& [seq, blob] : storage_->RecentResults(session_id, options_.history_size)) {
     if (v1::Localization r; r.ParseFromString(blob)) rt->recent.emplace(seq, std::move(blob));
   }
@@ -491,6 +541,7 @@ Status SessionService::ResetPose(const v1::ResetPoseRequest& request, v1::Sessio
   internal::SessionRecord record = rt->record;
   const LocalizerState before = rt->localizer->state();
   rt->localizer->Reset(world_from_cam);
+  rt->relocalized.reset();  // an operator's pose overrides a relocalization still to adopt
   FromRigid3(world_from_cam, updated.mutable_world_from_cam());
   updated.set_status(v1::TRACK_STATUS_OK);
   updated.set_reason("pose reset by an operator");
@@ -586,6 +637,13 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
   }
   const double decode_ms = MsSince(t_decode);
 
+  // A background relocalization finished: this frame starts from its answer.
+  std::optional<RelocalizeResult> relocalized;
+  if (rt->relocalized) {
+    relocalized = std::move(rt->relocalized);
+    rt->relocalized.reset();
+    rt->localizer->AcceptRelocalization(*relocalized, rt->relocalized_step);
+  }
   const LocalizerState before = rt->localizer->state();
   const double cpu_track_start_ms = ThreadCpuMs();
   StepResult step;
@@ -594,16 +652,24 @@ void SessionService::ProcessFrame(const v1::Frame& frame, const FrameTiming& tim
     m3.strategy = "m3";
     Localizer forced(rt->model, rt->camera, m3, rt->motion);
     forced.Restore(before);
-    step = forced.Step(gray, odometry);
+    step = forced.Step(gray, odometry, frame.timestamp());
     rt->localizer->Restore(forced.state());
   } else {
-    step = rt->localizer->Step(gray, odometry);
+    step = rt->localizer->Step(gray, odometry, frame.timestamp());
   }
+  if (relocalized && !step.relocalization) step.relocalization = relocalized;
+  // Still localizing: the step asked again, or a job of this session runs.
+  const bool localizing = step.wants_relocalization || relocalizations_->Busy(frame.session_id());
+  SubmitRelocalization(rt, frame.sequence());
 
   const double track_cpu_ms = ThreadCpuMs() - cpu_track_start_ms;
 
   auto result = std::make_shared<v1::Localization>();
   FromStepResult(step, result.get());
+  result->set_localizing(localizing);
+  if (relocalized && step.relocalization && result->has_relocalization()) {
+    result->mutable_relocalization()->set_frame_sequence(rt->relocalized_sequence);
+  }
   result->set_session_id(frame.session_id());
   result->set_sequence(frame.sequence());
   result->set_timestamp(frame.timestamp());

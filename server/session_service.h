@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -20,6 +21,7 @@
 #include "core/tracking/localizer.h"
 #include "server/image_decode.h"
 #include "server/metrics.h"
+#include "server/relocalization_queue.h"
 #include "server/session_lease.h"
 #include "server/storage.h"
 #include "ulysse/internal/state.pb.h"
@@ -96,7 +98,16 @@ class SessionService {
     cv::Mat last_image;  // for GetOverlay; memory only
     int64_t last_image_sequence = -1;
     std::atomic<int64_t> epoch{-1};  // the lease under which it was loaded (shared store)
+    // A background relocalization's answer, for the next frame to adopt
+    // (guarded by `mutex`).
+    std::optional<RelocalizeResult> relocalized;
+    long long relocalized_step = 0;
+    int64_t relocalized_sequence = -1;  // the frame it ran on
   };
+  // Camera level and the like, after the localizer is made (create and restore).
+  grpc::Status PrepareLocalizer(Runtime& rt);
+  // Queues the Step's relocalization request, if any, off the worker.
+  void SubmitRelocalization(const std::shared_ptr<Runtime>& rt, int64_t sequence);
 
   grpc::Status LoadModel(const std::string& model_id, const std::string& field,
                          std::shared_ptr<const SiteModel>* model);
@@ -130,6 +141,8 @@ class SessionService {
   std::unordered_map<std::string, std::shared_ptr<Runtime>> sessions_;
   std::unordered_map<std::string, std::shared_ptr<const SiteModel>> models_;
   std::mutex load_mutex_;     // one loader at a time (restores after a restart)
+  // Last member: destroyed first, so no job runs on a service being torn down.
+  std::unique_ptr<RelocalizationQueue> relocalizations_;
 };
 
 // SHA-256 of the canonical model content ("sha256:<hex>").

@@ -47,6 +47,9 @@ int RunLocalize(const LocalizeOptions& o) {
     std::printf("frame %d: %s in %.0f ms (%d segments, %d vertical): %s\n", o.frame, ToString(r.status), r.time_ms,
                 r.segments, r.vertical_segments, r.reason.c_str());
     std::printf("world_from_cam %s\n", FormatTum(seq.frames[o.frame - 1].timestamp, p).c_str());
+    for (const StructureSymmetry& sym : localizer.symmetries()) {
+      std::printf("  model symmetry: %s (%d edges, %.0f%%)\n", sym.Describe().c_str(), sym.support, 100 * sym.fraction);
+    }
     for (size_t i = 0; i < r.hypotheses.size() && i < 5; ++i) {
       const PoseHypothesis& h = r.hypotheses[i];
       std::printf("  hypothesis %zu: score %.0f px, %d matches, %.2f px, at %.2f %.2f %.2f\n", i + 1, h.support_px,

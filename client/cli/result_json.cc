@@ -54,7 +54,8 @@ nlohmann::json RelocalizeJson(const RelocalizeResult& r) {
                           {"score", h.support_px},
                           {"matches", h.matches},
                           {"mean_error_px", h.mean_error_px},
-                          {"coverage", h.coverage}});
+                          {"coverage", h.coverage},
+                          {"visible_length_px", h.visible_length_px}});
   }
   return {{"status", ToString(r.status)},
           {"reason", r.reason},

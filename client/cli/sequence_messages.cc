@@ -61,7 +61,8 @@ InitialPoseSource ParseInitialPoseSource(const std::string& text, const std::str
   if (text == "auto") return InitialPoseSource::kAuto;
   if (text == "pose") return InitialPoseSource::kPose;
   if (text == "correspondences") return InitialPoseSource::kCorrespondences;
-  throw Error(flag + " must be auto, pose or correspondences, got '" + text + "'");
+  if (text == "global") return InitialPoseSource::kGlobal;
+  throw Error(flag + " must be auto, pose, correspondences or global, got '" + text + "'");
 }
 
 v1::CreateSessionRequest SessionRequestFromSequence(const Sequence& seq, const std::string& session_id,
@@ -84,6 +85,8 @@ v1::CreateSessionRequest SessionRequestFromSequence(const Sequence& seq, const s
   m->mutable_up()->set_x(seq.up.x());
   m->mutable_up()->set_y(seq.up.y());
   m->mutable_up()->set_z(seq.up.z());
+  if (seq.robot_from_cam) *m->mutable_robot_from_cam() = ToPose(*seq.robot_from_cam);
+  if (source == InitialPoseSource::kGlobal) return r;  // no pose: the session localizes itself
   const bool has_pose = seq.initial_world_from_cam.has_value();
   const bool has_correspondences = !seq.initial_correspondences.empty();
   if (source == InitialPoseSource::kPose && !has_pose) {
@@ -98,7 +101,8 @@ v1::CreateSessionRequest SessionRequestFromSequence(const Sequence& seq, const s
   } else if (has_correspondences) {
     *r.mutable_initial_correspondences() = FromCorrespondenceList(seq.initial_correspondences);
   } else {
-    throw Error(seq.directory.string() + ": the sequence has neither an initial pose nor initial correspondences");
+    throw Error(seq.directory.string() +
+                ": the sequence has neither an initial pose nor initial correspondences (try --init global)");
   }
   return r;
 }
@@ -135,7 +139,12 @@ v1::Frame FrameFromSequence(const Sequence& seq, size_t index, int64_t sequence_
   f.set_sequence(sequence_number);
   f.set_timestamp(seq.frames.at(index).timestamp);
   *f.mutable_image() = image;
-  if (auto odom = OdometryAt(seq, seq.frames[index].timestamp)) *f.mutable_odometry()->mutable_absolute() = ToPose(*odom);
+  // The manifest's odometry is the camera's pose; the server wants the
+  // robot's when the session has the mount (odom_from_robot).
+  if (auto odom = OdometryAt(seq, seq.frames[index].timestamp)) {
+    const Rigid3 odom_from_robot = seq.robot_from_cam ? *odom * seq.robot_from_cam->Inverse() : *odom;
+    *f.mutable_odometry()->mutable_absolute() = ToPose(odom_from_robot);
+  }
   return f;
 }
 

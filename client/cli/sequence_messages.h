@@ -22,9 +22,10 @@ v1::Correspondences CorrespondencesFromFile(const std::string& path);
 
 // Where a session's first pose comes from: the manifest's initial pose, its
 // initial correspondences (the server solves M1 + M2, the paper's manual
-// first step), or the pose when there is one, else the correspondences.
-enum class InitialPoseSource { kAuto, kPose, kCorrespondences };
-// "auto", "pose", "correspondences"; throws ulysse::Error naming `flag` otherwise.
+// first step), the pose when there is one, else the correspondences, or none
+// (global: the server localizes the session from its first frames).
+enum class InitialPoseSource { kAuto, kPose, kCorrespondences, kGlobal };
+// "auto", "pose", "correspondences", "global"; throws ulysse::Error naming `flag` otherwise.
 InitialPoseSource ParseInitialPoseSource(const std::string& text, const std::string& flag);
 
 // A session for the sequence: its camera, motion, and first pose from

@@ -22,6 +22,8 @@ struct SessionOptions {
   std::string camera;          // or a camera file
   std::string pose;            // "tx,ty,tz,qx,qy,qz,qw"
   std::string correspondences; // init.yaml
+  std::string robot_from_cam;  // the camera mount
+  std::string init = "auto";   // with --sequence
   std::string motion = "planar";
   std::string tracker_config;  // YAML file of overrides
   // show
@@ -55,7 +57,7 @@ int RunCreate(const SessionOptions& o) {
   if (o.model.empty()) throw Error("--model: is required");
   v1::CreateSessionRequest r;
   if (!o.sequence.empty()) {
-    r = SessionRequestFromSequence(LoadSequence(o.sequence), o.id, o.model);
+    r = SessionRequestFromSequence(LoadSequence(o.sequence), o.id, o.model, ParseInitialPoseSource(o.init, "--init"));
   } else {
     if (o.camera.empty()) throw Error("--camera or --sequence: is required");
     r.set_session_id(o.id);
@@ -77,6 +79,7 @@ int RunCreate(const SessionOptions& o) {
   } else if (o.motion != "planar") {
     throw Error("--motion: must be planar or free, got '" + o.motion + "'");
   }
+  if (!o.robot_from_cam.empty()) *r.mutable_motion()->mutable_robot_from_cam() = PoseFromText(o.robot_from_cam, "--robot-from-cam");
   if (!o.pose.empty()) *r.mutable_initial_world_from_cam() = PoseFromText(o.pose, "--pose");
   if (!o.correspondences.empty()) *r.mutable_initial_correspondences() = CorrespondencesFromFile(o.correspondences);
   if (!o.tracker_config.empty()) r.set_tracker_config_yaml(ReadFileBytes(o.tracker_config));
@@ -164,6 +167,12 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   create->add_option("--pose", o->pose, "initial world_from_cam \"tx,ty,tz,qx,qy,qz,qw\"");
   create->add_option("--correspondences", o->correspondences, "initial correspondences (init.yaml)");
   create->add_option("--motion", o->motion, "planar or free")->capture_default_str();
+  create->add_option("--robot-from-cam", o->robot_from_cam,
+                     "the camera mount \"tx,ty,tz,qx,qy,qz,qw\" (robot frame on the floor, y up); a planar session "
+                     "without --pose or --correspondences needs it to localize itself");
+  create->add_option("--init", o->init,
+                     "with --sequence: the first pose from pose, correspondences, auto, or global (none)")
+      ->capture_default_str();
   create->add_option("--tracker-config", o->tracker_config, "YAML file of tracker config overrides");
   auto* show = sub->add_subcommand("show", "a session's state");
   add_common(show, true);

@@ -111,10 +111,11 @@ int RunStream(const StreamOptions& o) {
       std::printf("%s\n", ToJson(r).c_str());
     } else if (!o.quiet) {
       const auto& t = r.world_from_cam().translation();
-      std::printf("%5lld %-9s %3d matches %6.3f px  pos %8.4f %8.4f %8.4f  %5.1f ms%s\n",
+      std::printf("%5lld %-9s %3d matches %6.3f px  pos %8.4f %8.4f %8.4f  %5.1f ms%s%s%s\n",
                   static_cast<long long>(r.sequence()), v1::TrackStatus_Name(r.status()).substr(13).c_str(),
                   r.matched_size(), r.mean_error_px(), t.x(), t.y(), t.z(),
-                  (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3, r.replayed() ? " (replayed)" : "");
+                  (r.server_reply_unix_s() - r.server_receive_unix_s()) * 1e3, r.replayed() ? " (replayed)" : "",
+                  r.localizing() ? " (localizing)" : "", r.reason().empty() ? "" : ("  " + r.reason()).c_str());
     }
     std::fflush(stdout);
   }
@@ -155,7 +156,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--sequence", o->sequence, "sequence directory or manifest")->required();
   sub->add_option("--session", o->session, "session id (default: the sequence folder's name)");
   sub->add_option("--init", o->init,
-                  "a new session's first pose: pose (the manifest's), correspondences (M1 + M2 on the server) or auto")
+                  "a new session's first pose: pose (the manifest's), correspondences (M1 + M2 on the server), "
+                  "auto, or global (none: the server localizes the session from its first frames)")
       ->capture_default_str();
   sub->add_option("--rate", o->rate_hz, "frames per second (0: as fast as answered)")->capture_default_str();
   sub->add_option("--out", o->out, "write the trajectory (TUM)");

@@ -143,10 +143,10 @@ Localizer::Localizer(std::shared_ptr<const SiteModel> model, Camera camera, Trac
     detector_error_ = error.empty() ? "unknown detector '" + config_.detector.name + "'" : error;
   }
   if (model_) {
-    StructurePeriodOptions po;
-    po.horizontal_only = motion_.model == MotionModel::kPlanar;
-    po.up = motion_.up;
-    periods_ = FindStructurePeriods(*model_, po);
+    StructureSymmetryOptions so;
+    so.planar = motion_.model == MotionModel::kPlanar;
+    so.up = motion_.up;
+    symmetries_ = FindStructureSymmetries(*model_, so);
   }
   state_.filter = filter_.state();
 }
@@ -160,7 +160,17 @@ std::optional<std::string> Localizer::Check() const {
 
 void Localizer::Restore(const LocalizerState& state) {
   state_ = state;
+  // A state saved without the filter (older servers): it restarts from the
+  // last pose, as after a reset, with an uncalibrated odometry.
+  if (!(state_.filter.translation_information > 0) || !(state_.filter.rotation_information > 0)) {
+    const MotionFilter fresh(motion_.model, motion_.up, config_.odometry, config_.constant_velocity);
+    state_.filter = fresh.state();
+  }
   filter_.Restore(state_.filter);
+  if (state_.initialized && !state_.global_pending && !state_.filter.valid) {
+    filter_.Reset(state_.world_from_cam, ResetCovariance());
+    state_.filter = filter_.state();
+  }
 }
 
 void Localizer::Reset(const Rigid3& world_from_cam) {
@@ -176,12 +186,16 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.consecutive_rejected = 0;
   state_.confirm_remaining = 0;
   state_.previous_fused = false;
+  filter_.Reset(world_from_cam, ResetCovariance());
+  state_.filter = filter_.state();
+}
+
+Matrix6 Localizer::ResetCovariance() const {
   const double sp = config_.integrity.reset_position_sigma_m;
   const double sr = Deg2Rad(config_.integrity.reset_rotation_sigma_deg);
   Matrix6 cov = Matrix6::Zero();
   cov.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
-  filter_.Reset(world_from_cam, cov);
-  state_.filter = filter_.state();
+  return cov;
 }
 
 void Localizer::ResetGlobal() {
@@ -214,11 +228,17 @@ std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray) const {
   return segments;
 }
 
-const Relocalizer& Localizer::GetRelocalizer() const {
+std::shared_ptr<const Relocalizer> Localizer::GetRelocalizer() const {
   if (!relocalizer_) {
     relocalizer_ = std::make_shared<const Relocalizer>(model_, camera_, motion_, level_, config_);
   }
-  return *relocalizer_;
+  return relocalizer_;
+}
+
+std::optional<RelocalizationRequest> Localizer::TakeRelocalizationRequest() {
+  std::optional<RelocalizationRequest> r = std::move(pending_request_);
+  pending_request_.reset();
+  return r;
 }
 
 RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
@@ -234,7 +254,7 @@ RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
   }
   const Clock::time_point t0 = Clock::now();
   FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray), {}};
-  r = GetRelocalizer().Run(evidence);
+  r = GetRelocalizer()->Run(evidence);
   r.time_ms = MsSince(t0);
   return r;
 }
@@ -272,6 +292,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const Clock::time_point t_start = Clock::now();
   StepResult result;
   ++state_.steps;
+  pending_request_.reset();
   const TrackerConfig& cfg = config_;
   const IntegrityOptions& icfg = cfg.integrity;
   const bool planar = motion_.model == MotionModel::kPlanar;
@@ -329,7 +350,6 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   }
   Rigid3 predicted = filter_.state().valid ? filter_.state().world_from_cam : previous;
   if (!predicted.IsFinite()) predicted = previous;
-  const Matrix6 predicted_covariance = filter_.state().covariance;
   const bool from_odometry = step_motion && step_motion->from_odometry;
   result.integrity.from_odometry = from_odometry;
 
@@ -420,7 +440,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // (unconfirmed) pose. Returns whether it did.
   auto relocalize_here = [&](const std::string& why) {
     const Clock::time_point t = Clock::now();
-    RelocalizeResult rr = GetRelocalizer().Run(evidence);
+    RelocalizeResult rr = GetRelocalizer()->Run(evidence);
     rr.time_ms = MsSince(t);
     result.times.relocalize_ms += rr.time_ms;
     result.relocalization = rr;
@@ -457,6 +477,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (!lost_long && !rejected_long) return;
     if (ro.mode == "deferred") {
       result.wants_relocalization = true;
+      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
       return;
     }
     relocalize_here(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
@@ -470,6 +491,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (ro.mode == "deferred") {
       set_lost("no pose yet: localizing from the image");
       result.wants_relocalization = true;
+      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
       return finish();
     }
     set_lost("no pose yet");
@@ -611,7 +633,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
           return;
         }
       }
-      const double nu_r = init ? IntegrityFigures::kNaN : innovation(e);
+      const double nu_r = innovation(e);
       rivals.push_back({std::move(e), nu_r});
     };
     add_rival(std::move(other));
@@ -619,16 +641,14 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       ++fig.rivals_checked;
       add_rival(run_m4(*m3.runner_up, m4));
     }
-    // Shifts along the model's repetition that the prediction cannot exclude.
-    const Matrix3 pos_cov = predicted_covariance.block<3, 3>(0, 0);
-    for (const StructurePeriod& p : periods_) {
-      const double length = p.shift.norm();
-      const Vector3 dir = p.shift / length;
-      const double sigma_along = std::sqrt(std::max(0.0, dir.dot(pos_cov * dir)));
-      if (!init && gate * sigma_along < icfg.period_check_fraction * length) continue;
-      for (const double sign : {1.0, -1.0}) {
-        Rigid3 start = est;
-        start.translation += sign * p.shift;
+    // The model's symmetries applied to the estimate, where the prediction
+    // cannot exclude them (a cabinet along, the aisle seen from its other end).
+    for (const StructureSymmetry& sym : symmetries_) {
+      std::vector<Rigid3> moves = {sym.world_from_world};
+      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
+      for (const Rigid3& S : moves) {
+        const Rigid3 start = S * est;
+        if (filter_.Innovation(start, image_cov) > gate) continue;
         ++fig.rivals_checked;
         add_rival(run_m4(start, m4));
       }
@@ -637,7 +657,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // A rival that the prediction accepts and that explains more of the image
   // than the estimate wins; the estimate becomes its rival.
   for (Rival& r : rivals) {
-    if (consistent(r.innovation) && r.outcome.support_px > chosen.support_px * 1.02) {
+    if (!(r.innovation > gate) && r.outcome.support_px > chosen.support_px * 1.02) {
       const BasicVerdict rv = judge(r.outcome);
       if (Rank(rv.status) >= Rank(verdict.status)) {
         std::swap(chosen, r.outcome);
@@ -653,7 +673,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     double best_ratio = -1;
     for (const Rival& r : rivals) {
       const double ratio = chosen.support_px > 0 ? r.outcome.support_px / chosen.support_px : 0.0;
-      const bool excluded = !consistent(r.innovation);
+      // The prediction (after a reset: the given pose) excludes it.
+      const bool excluded = icfg.enabled && r.innovation > gate;
       // The strongest rival the prediction does not exclude decides; else the strongest.
       const bool better = best_ratio < 0 || (fig.rival_excluded && !excluded) ||
                           (fig.rival_excluded == excluded && ratio > best_ratio);

@@ -20,7 +20,7 @@
 #include "core/geometry/camera.h"
 #include "core/io/sequence.h"
 #include "core/scene/site_model.h"
-#include "core/scene/structure_periods.h"
+#include "core/scene/structure_symmetry.h"
 #include "core/tracking/motion_filter.h"
 #include "core/tracking/motion_spec.h"
 #include "core/tracking/relocalizer.h"
@@ -115,6 +115,15 @@ struct StepMotion {
   Rigid3 prev_robot_from_robot;
 };
 
+// A global localization a Step asked for in deferred mode: the frame's
+// segments and the step it was; Relocalizer::Run(segments) answers it, off
+// the caller's thread if it likes, and AcceptRelocalization takes the answer.
+struct RelocalizationRequest {
+  std::shared_ptr<const Relocalizer> relocalizer;
+  std::vector<Segment> segments;
+  long long step = 0;
+};
+
 // Everything a step needs from the past; what a server persists to resume a
 // session after a restart.
 struct LocalizerState {
@@ -173,6 +182,9 @@ class Localizer {
   // (StepResult of that frame: state().steps then): if OK, the next Step
   // starts from it, moved by the odometry since, and confirms it.
   void AcceptRelocalization(const RelocalizeResult& result, long long at_step);
+  // Deferred mode: the request of the last Step that asked for one (its
+  // StepResult::wants_relocalization), once; empty otherwise.
+  std::optional<RelocalizationRequest> TakeRelocalizationRequest();
 
   const LocalizerState& state() const { return state_; }
   void Restore(const LocalizerState& state);
@@ -180,11 +192,12 @@ class Localizer {
   const Camera& camera() const { return camera_; }
   const TrackerConfig& config() const { return config_; }
   const MotionSpec& motion() const { return motion_; }
-  const std::vector<StructurePeriod>& periods() const { return periods_; }
+  const std::vector<StructureSymmetry>& symmetries() const { return symmetries_; }
 
  private:
   std::vector<Segment> DetectSegments(const cv::Mat& gray) const;
-  const Relocalizer& GetRelocalizer() const;
+  Matrix6 ResetCovariance() const;  // of a given pose (integrity.reset_*_sigma)
+  std::shared_ptr<const Relocalizer> GetRelocalizer() const;
 
   std::shared_ptr<const SiteModel> model_;
   Camera camera_;
@@ -193,10 +206,11 @@ class Localizer {
   LocalizerState state_;
   MotionFilter filter_;
   std::optional<CameraLevel> level_;
-  std::vector<StructurePeriod> periods_;
+  std::vector<StructureSymmetry> symmetries_;
   std::shared_ptr<const SegmentDetector> detector_;  // null when the config names none known
   std::string detector_error_;
   mutable std::shared_ptr<const Relocalizer> relocalizer_;  // built on first use
+  std::optional<RelocalizationRequest> pending_request_;
 };
 
 }  // namespace ulysse

@@ -88,6 +88,10 @@ Relocalizer::Relocalizer(std::shared_ptr<const SiteModel> model, Camera camera, 
     site_min_ = site_min_.cwiseMin(v);
     site_max_ = site_max_.cwiseMax(v);
   }
+  StructureSymmetryOptions so;
+  so.planar = motion_.model == MotionModel::kPlanar;
+  so.up = motion_.up;
+  symmetries_ = FindStructureSymmetries(*model_, so);
   if (motion_.model != MotionModel::kPlanar) return;
   // Vertical edges, merged when they share a floor position (the front and
   // back of a thin door, stacked pieces of one upright).
@@ -457,6 +461,10 @@ std::vector<PoseHypothesis> Relocalizer::FreeCandidates(const FrameEvidence& ev,
   return distinct;
 }
 
+RelocalizeResult Relocalizer::Run(std::vector<Segment> segments) const {
+  return Run(FrameEvidence{model_.get(), &camera_, std::move(segments), {}});
+}
+
 RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
   const Clock::time_point t0 = Clock::now();
   RelocalizeResult result;
@@ -496,6 +504,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
       h.matches = static_cast<int>(e.matches.size());
       h.mean_error_px = e.summary.mean_error_px;
       h.coverage = e.coverage;
+      h.visible_length_px = e.visible_length_px;
     } else {
       h.support_px = 0;
     }
@@ -522,6 +531,45 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     result.time_ms = MsSince(t0);
     return result;
   }
+  // The winner's images under the model's symmetries are refined too: when
+  // the winner is a symmetric copy of the truth, the truth is one of them.
+  {
+    const Rigid3 winner = distinct.front()->first.world_from_cam;
+    for (const StructureSymmetry& sym : symmetries_) {
+      std::vector<Rigid3> moves = {sym.world_from_world};
+      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
+      for (const Rigid3& S : moves) {
+        M4Outcome e = RefineM4(ev, S * winner, m4);
+        if (!e.valid) continue;
+        PoseHypothesis h;
+        h.world_from_cam = e.cam_from_world.Inverse();
+        h.support_px = e.support_px;
+        h.matches = static_cast<int>(e.matches.size());
+        h.mean_error_px = e.summary.mean_error_px;
+        h.coverage = e.coverage;
+      h.visible_length_px = e.visible_length_px;
+        refined.emplace_back(h, std::move(e));
+      }
+    }
+    // Rebuild the distinct list over everything refined (pointers into
+    // `refined` moved: reserve was not guaranteed).
+    std::sort(refined.begin(), refined.end(),
+              [](const auto& a, const auto& b) { return a.first.support_px > b.first.support_px; });
+    distinct.clear();
+    result.hypotheses.clear();
+    for (auto& r : refined) {
+      if (r.first.support_px <= 0) continue;
+      bool near = false;
+      for (auto* d : distinct) {
+        near = near || !(PositionDistance(r.first.world_from_cam, d->first.world_from_cam) >
+                             options_.distinct_distance_m ||
+                         RotationDistanceDeg(r.first.world_from_cam, d->first.world_from_cam) >
+                             options_.distinct_angle_deg);
+      }
+      if (!near) distinct.push_back(&r);
+    }
+    for (auto* d : distinct) result.hypotheses.push_back(d->first);
+  }
   // The winner converges further: M4 again from it, with longer M2 runs.
   {
     M4RefineOptions polish = m4;
@@ -534,6 +582,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
       h.matches = static_cast<int>(e.matches.size());
       h.mean_error_px = e.summary.mean_error_px;
       h.coverage = e.coverage;
+      h.visible_length_px = e.visible_length_px;
       distinct.front()->second = std::move(e);
       result.hypotheses.front() = h;
     }

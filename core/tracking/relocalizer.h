@@ -22,6 +22,7 @@
 #include "core/geometry/camera.h"
 #include "core/io/sequence.h"
 #include "core/scene/site_model.h"
+#include "core/scene/structure_symmetry.h"
 #include "core/tracking/frame_evidence.h"
 #include "core/tracking/motion_spec.h"
 #include "core/tracking/tracker_config.h"
@@ -58,6 +59,7 @@ struct PoseHypothesis {
   int matches = 0;
   double mean_error_px = 0;
   double coverage = 0;      // matched / visible edges
+  double visible_length_px = 0;  // projected length of the visible model (pieces >= min length)
   int votes = 0;            // of the coarse search (planar: tenths of weighted votes)
 };
 
@@ -81,7 +83,7 @@ struct RelocalizeOptions {
   double distinct_angle_deg = 3.0;     // ...this are distinct
   double min_support_ratio = 0.35;     // winner's support / visible length, for OK
   int min_matches = 8;
-  double max_error_px = 1.5;
+  double max_error_px = 1.0;
 };
 
 struct RelocalizeResult {
@@ -106,6 +108,8 @@ class Relocalizer {
   // The global search on one frame's segments (ideal pixels, gradients
   // measured). Thread-safe: nothing is modified.
   RelocalizeResult Run(const FrameEvidence& evidence) const;
+  // The same on segments alone (the model and camera are the relocalizer's).
+  RelocalizeResult Run(std::vector<Segment> segments) const;
 
  private:
   struct VerticalLine {  // a vertical model edge: floor position (e1, e2) and span along up
@@ -125,6 +129,7 @@ class Relocalizer {
   TrackerConfig config_;
   RelocalizeOptions options_;
   std::vector<VerticalLine> verticals_;
+  std::vector<StructureSymmetry> symmetries_;  // the winner's images under them are its rivals
   Vector3 site_min_ = Vector3::Zero(), site_max_ = Vector3::Zero();
 };
 

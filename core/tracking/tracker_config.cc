@@ -226,7 +226,6 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("integrity.rival_ratio", ULYSSE_REF(double, integrity.rival_ratio), 0, true));
     f.push_back(Dbl("integrity.rival_min_distance_m", ULYSSE_REF(double, integrity.rival_min_distance_m), 0, true));
     f.push_back(Dbl("integrity.rival_min_angle_deg", ULYSSE_REF(double, integrity.rival_min_angle_deg), 0, true));
-    f.push_back(Dbl("integrity.period_check_fraction", ULYSSE_REF(double, integrity.period_check_fraction), 0, true));
     f.push_back(Dbl("integrity.min_coverage_ok", ULYSSE_REF(double, integrity.min_coverage_ok), 0, false));
     f.push_back(Dbl("integrity.min_spread_ok", ULYSSE_REF(double, integrity.min_spread_ok), 0, false));
     f.push_back(Int("integrity.confirm_frames", ULYSSE_REF(int, integrity.confirm_frames), 0));

@@ -109,9 +109,9 @@ struct IntegrityOptions {
   double rival_ratio = 0.85;
   double rival_min_distance_m = 0.15;
   double rival_min_angle_deg = 3.0;
-  // Shifts along the model's repetition are checked while the prediction
-  // cannot exclude them: gate * sigma along the shift > this fraction of it.
-  double period_check_fraction = 0.5;
+  // The model's symmetries (core/scene/structure_symmetry.h) applied to the
+  // estimate are rivals too, checked while the prediction does not exclude
+  // them (their innovation under the gate).
   // Share of the visible edges matched, and of the image cells they reach.
   double min_coverage_ok = 0.3;
   double min_spread_ok = 0.25;

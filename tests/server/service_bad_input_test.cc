@@ -116,8 +116,12 @@ TEST(BadInput, EachIsRefusedWithItsCodeAndField) {
          for (int i = 0; i < 5; ++i) r->mutable_camera()->add_distortion(i == 2 ? inf : 0.0);
        }),
        C::INVALID_ARGUMENT, "camera.distortion[2]: must be a finite number"},
-      {"create no initial pose", create([](auto* r) { r->clear_initial_world_from_cam(); }), C::INVALID_ARGUMENT,
-       "initial: one of"},
+      {"create no initial pose nor mount (planar)",
+       create([](auto* r) {
+         r->clear_initial_world_from_cam();
+         r->mutable_motion()->clear_robot_from_cam();
+       }),
+       C::INVALID_ARGUMENT, "motion.robot_from_cam: a planar session created without a pose"},
       {"create pose nan", create([=](auto* r) { r->mutable_initial_world_from_cam()->mutable_translation()->set_y(nan); }),
        C::INVALID_ARGUMENT, "initial_world_from_cam.translation.y: must be a finite number"},
       {"create zero quaternion",
