@@ -287,22 +287,22 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   auto* g = out->mutable_integrity();
   g->set_fused(f.fused);
   g->set_from_odometry(f.from_odometry);
-  g->set_innovation_sigma(f.innovation_sigma);
-  g->set_innovation_gate(f.innovation_gate);
-  g->set_position_sigma_m(f.position_sigma_m);
-  g->set_rotation_sigma_deg(f.rotation_sigma_deg);
-  g->set_image_position_sigma_m(f.image_position_sigma_m);
-  g->set_image_rotation_sigma_deg(f.image_rotation_sigma_deg);
-  g->set_coverage(f.coverage);
-  g->set_spread(f.spread);
-  g->set_support_px(f.support_px);
-  g->set_rival_ratio(f.rival_ratio);
-  g->set_rival_distance_m(f.rival_distance_m);
-  g->set_rival_angle_deg(f.rival_angle_deg);
+  if (std::isfinite(f.innovation_sigma)) g->set_innovation_sigma(f.innovation_sigma);
+  if (std::isfinite(f.innovation_gate)) g->set_innovation_gate(f.innovation_gate);
+  if (std::isfinite(f.position_sigma_m)) g->set_position_sigma_m(f.position_sigma_m);
+  if (std::isfinite(f.rotation_sigma_deg)) g->set_rotation_sigma_deg(f.rotation_sigma_deg);
+  if (std::isfinite(f.image_position_sigma_m)) g->set_image_position_sigma_m(f.image_position_sigma_m);
+  if (std::isfinite(f.image_rotation_sigma_deg)) g->set_image_rotation_sigma_deg(f.image_rotation_sigma_deg);
+  if (std::isfinite(f.coverage)) g->set_coverage(f.coverage);
+  if (std::isfinite(f.spread)) g->set_spread(f.spread);
+  if (std::isfinite(f.support_px)) g->set_support_px(f.support_px);
+  if (std::isfinite(f.rival_ratio)) g->set_rival_ratio(f.rival_ratio);
+  if (std::isfinite(f.rival_distance_m)) g->set_rival_distance_m(f.rival_distance_m);
+  if (std::isfinite(f.rival_angle_deg)) g->set_rival_angle_deg(f.rival_angle_deg);
   g->set_rival_excluded(f.rival_excluded);
   g->set_rivals_checked(f.rivals_checked);
-  g->set_odometry_scale(f.odometry_scale);
-  g->set_odometry_rotation_scale(f.odometry_rotation_scale);
+  if (std::isfinite(f.odometry_scale)) g->set_odometry_scale(f.odometry_scale);
+  if (std::isfinite(f.odometry_rotation_scale)) g->set_odometry_rotation_scale(f.odometry_rotation_scale);
   g->set_confirming(f.confirming);
   out->clear_last_trusted_world_from_cam();
   if (r.has_last_trusted) {
@@ -373,13 +373,19 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   if (s.has_trusted) FromRigid3(s.last_trusted, out->mutable_last_trusted());
   out->set_last_trusted_step(s.last_trusted_step);
   out->set_last_trusted_time(s.last_trusted_time);
-  out->set_consecutive_rejected(s.consecutive_rejected);
+  out->set_consecutive_unfused(s.consecutive_unfused);
   out->set_confirm_remaining(s.confirm_remaining);
   out->set_global_pending(s.global_pending);
   for (const StepMotion& m : s.recent_motions) {
     auto* r = out->add_recent_motions();
     r->set_step(m.step);
     if (m.has_odometry) FromRigid3(m.prev_robot_from_robot, r->mutable_prev_robot_from_robot());
+  }
+  for (const PoseCandidate& c : s.candidates) {
+    auto* p = out->add_candidates();
+    FromRigid3(c.world_from_cam, p->mutable_world_from_cam());
+    p->set_log_evidence(c.log_evidence);
+    p->set_frames(c.frames);
   }
 }
 
@@ -441,7 +447,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   }
   state.last_trusted_step = s.last_trusted_step();
   state.last_trusted_time = s.last_trusted_time();
-  state.consecutive_rejected = s.consecutive_rejected();
+  state.consecutive_unfused = s.consecutive_unfused();
   state.confirm_remaining = s.confirm_remaining();
   state.global_pending = s.global_pending();
   for (const auto& m : s.recent_motions()) {
@@ -453,6 +459,13 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
       return false;
     }
     state.recent_motions.push_back(sm);
+  }
+  for (const auto& c : s.candidates()) {
+    PoseCandidate pc;
+    if (!ToRigid3(c.world_from_cam(), "state.candidates.world_from_cam", &pc.world_from_cam, error)) return false;
+    pc.log_evidence = c.log_evidence();
+    pc.frames = c.frames();
+    state.candidates.push_back(pc);
   }
   *out = std::move(state);
   return true;

@@ -26,6 +26,17 @@ const char* ToString(TrackStatus status) {
 
 namespace {
 
+// Candidates of an ambiguous relocalization: those with at least this share
+// of the best's support, at most this many; one is adopted when the product
+// over frames of its rivals' support ratios falls under kCandidateDecision
+// (over at least kCandidateMinFrames frames), and all are dropped after
+// kCandidateMaxFrames without a decision.
+constexpr double kCandidateShare = 0.6;
+constexpr size_t kMaxCandidates = 4;
+constexpr double kCandidateDecision = 0.25;
+constexpr int kCandidateMinFrames = 3;
+constexpr int kCandidateMaxFrames = 30;
+
 using Clock = SteadyClock;
 double MsSince(Clock::time_point t) { return MillisecondsSince(t); }
 
@@ -183,7 +194,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.last_odom_from_robot.reset();
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
-  state_.consecutive_rejected = 0;
+  state_.consecutive_unfused = 0;
   state_.confirm_remaining = 0;
   state_.previous_fused = false;
   filter_.Reset(world_from_cam, ResetCovariance());
@@ -259,8 +270,36 @@ RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
   return r;
 }
 
+Rigid3 Localizer::BringToPresent(const Rigid3& world_from_cam, long long at_step) const {
+  Rigid3 pose = world_from_cam;
+  for (const StepMotion& m : state_.recent_motions) {
+    if (m.step > at_step && m.has_odometry) {
+      pose = pose * filter_.OdometryMotion(m.prev_robot_from_robot, motion_.robot_from_cam).prev_cam_from_cam;
+    }
+  }
+  return pose;
+}
+
 void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long at_step) {
+  if (result.status == RelocalizeStatus::kAmbiguous && !result.hypotheses.empty()) {
+    // The poses that explain the image about as well as the best are told
+    // apart over the next frames.
+    state_.candidates.clear();
+    const double best = result.hypotheses.front().support_px;
+    // What the track still believes weighs in: a candidate the belief
+    // excludes starts behind, so that a symmetric copy far from where the
+    // odometry puts the robot needs clearly better images to be adopted.
+    const double gate = filter_.InnovationGate(config_.integrity.innovation_gate_z);
+    for (const PoseHypothesis& h : result.hypotheses) {
+      if (h.support_px < kCandidateShare * best || state_.candidates.size() >= kMaxCandidates) break;
+      const Rigid3 pose = BringToPresent(h.world_from_cam, at_step);
+      const bool believed = filter_.state().valid && filter_.Innovation(pose, result.covariance) <= gate;
+      state_.candidates.push_back({pose, believed ? 0.0 : std::log(kCandidateDecision), 0});
+    }
+    return;
+  }
   if (result.status != RelocalizeStatus::kOk || !result.world_from_cam.IsFinite()) return;
+  state_.candidates.clear();
   Matrix6 cov = result.covariance;
   if (!cov.allFinite() || cov.isZero()) {
     const double sp = 0.02, sr = Deg2Rad(0.5);
@@ -283,7 +322,7 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   state_.matched.clear();
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
-  state_.consecutive_rejected = 0;
+  state_.consecutive_unfused = 0;
   state_.previous_fused = false;
   state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
 }
@@ -380,7 +419,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     result.matched.clear();
     state_.status = TrackStatus::kLost;
     ++state_.consecutive_lost;
-    ++state_.consecutive_rejected;
+    ++state_.consecutive_unfused;
     state_.previous_fused = false;
     state_.last_motion = Rigid3();
   };
@@ -447,6 +486,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (rr.status != RelocalizeStatus::kOk) {
       result.reason += (result.reason.empty() ? "" : "; ") + std::string("global localization (") + why +
                        "): " + ToString(rr.status) + ", " + rr.reason;
+      AcceptRelocalization(rr, state_.steps);  // an ambiguous answer: its candidates are told apart next
       return false;
     }
     AcceptRelocalization(rr, state_.steps);
@@ -473,7 +513,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const RelocalizationOptions& ro = cfg.relocalization;
     if (ro.mode == "off") return;
     const bool lost_long = state_.consecutive_lost >= ro.after_lost_frames;
-    const bool rejected_long = state_.consecutive_rejected >= ro.after_rejected_frames;
+    const bool rejected_long = state_.consecutive_unfused >= ro.after_unfused_frames &&
+                               state_.consecutive_unfused % ro.after_unfused_frames == 0;
     if (!lost_long && !rejected_long) return;
     if (ro.mode == "deferred") {
       result.wants_relocalization = true;
@@ -481,10 +522,114 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       return;
     }
     relocalize_here(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
-                              : std::to_string(state_.consecutive_rejected) + " frames not trusted");
+                              : std::to_string(state_.consecutive_unfused) + " frames refused");
+  };
+
+  // Telling apart an ambiguous relocalization's candidates: each is moved by
+  // the odometry and refined by M4; their image support accumulates. Returns
+  // whether one was adopted (the result then holds it); otherwise the result
+  // is LOST, saying so, with the candidates as hypotheses.
+  auto resolve_candidates = [&]() {
+    const Clock::time_point t = Clock::now();
+    M4RefineOptions o = MakeM4RefineOptions(cfg, false, planar, motion_.up);
+    o.match.check_gradient = false;
+    std::vector<M4Outcome> outcomes;
+    double best = 0;
+    for (PoseCandidate& c : state_.candidates) {
+      if (robot_motion) {
+        c.world_from_cam =
+            c.world_from_cam * filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam).prev_cam_from_cam;
+      }
+      outcomes.push_back(RefineM4(evidence, c.world_from_cam, o));
+      if (outcomes.back().valid) best = std::max(best, outcomes.back().support_px);
+    }
+    std::vector<std::pair<PoseCandidate, M4Outcome>> kept;
+    for (size_t i = 0; i < outcomes.size(); ++i) {
+      PoseCandidate c = state_.candidates[i];
+      M4Outcome& e = outcomes[i];
+      const bool explains = e.valid && best > 0 && e.support_px >= 0.5 * best;
+      if (explains) {
+        c.world_from_cam = e.cam_from_world.Inverse();
+        c.log_evidence += std::log(e.support_px / best);
+        c.misses = 0;
+      } else {
+        // A frame where it explains little (a poor view) costs it as much as
+        // half the best's support; twice in a row and it is dropped.
+        c.log_evidence += std::log(0.5);
+        if (++c.misses >= 2) continue;
+      }
+      ++c.frames;
+      kept.emplace_back(c, std::move(e));
+    }
+    std::sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
+      return a.first.log_evidence > b.first.log_evidence;
+    });
+    result.times.relocalize_ms += MsSince(t);
+    const bool mature = !kept.empty() && kept[0].first.frames >= kCandidateMinFrames && kept[0].first.misses == 0;
+    const bool alone = mature && kept.size() == 1;
+    const bool clear = mature && kept.size() > 1 &&
+                       kept[1].first.log_evidence - kept[0].first.log_evidence <= std::log(kCandidateDecision);
+    if (alone || clear) {
+      RelocalizeResult rr;
+      rr.status = RelocalizeStatus::kOk;
+      rr.world_from_cam = kept[0].first.world_from_cam;
+      rr.covariance = ImageCovariance(kept[0].second, icfg.pixel_sigma_floor);
+      rr.reason = alone ? "the other candidates stopped explaining the images"
+                        : Format("over %.0f frames it explained the images %.1f times better than the next",
+                                 kept[0].first.frames,
+                                 std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence));
+      AcceptRelocalization(rr, state_.steps);
+      fill_from(kept[0].second);
+      state_.matched = result.matched;
+      result.status = TrackStatus::kDegraded;
+      result.path = "global";
+      result.reason = "relocalized (ambiguity resolved: " + rr.reason + "): confirming over the next " +
+                      std::to_string(state_.confirm_remaining) + " frames";
+      result.integrity.confirming = state_.confirm_remaining;
+      result.relocalization = rr;
+      state_.status = TrackStatus::kDegraded;
+      return true;
+    }
+    state_.candidates.clear();
+    for (auto& [c, e] : kept) state_.candidates.push_back(c);
+    if (state_.candidates.empty() || state_.candidates.front().frames >= kCandidateMaxFrames) {
+      state_.candidates.clear();
+      set_lost("the ambiguous relocalization's candidates could not be told apart");
+      return false;
+    }
+    set_lost("ambiguous: " + std::to_string(state_.candidates.size()) +
+             " candidate poses explain the images alike; telling them apart by odometry and images");
+    RelocalizeResult rr;
+    rr.status = RelocalizeStatus::kAmbiguous;
+    for (auto& [c, e] : kept) {
+      PoseHypothesis h;
+      h.world_from_cam = c.world_from_cam;
+      h.support_px = e.support_px;
+      h.matches = static_cast<int>(e.matches.size());
+      h.mean_error_px = e.summary.mean_error_px;
+      h.coverage = e.coverage;
+      h.visible_length_px = e.visible_length_px;
+      rr.hypotheses.push_back(h);
+    }
+    rr.reason = result.reason;
+    result.relocalization = rr;
+    return false;
+  };
+  // After a frame the track did not take: the candidates if any (LOST while
+  // they are told apart), else perhaps a new global localization.
+  auto after_refusal = [&]() {
+    if (!state_.candidates.empty()) {
+      if (resolve_candidates()) return;
+      if (!state_.candidates.empty()) return;
+    }
+    maybe_relocalize();
   };
 
   // --- No pose yet: global localization ---------------------------------
+  if (state_.global_pending && !state_.candidates.empty()) {
+    if (!resolve_candidates() && state_.candidates.empty()) maybe_relocalize();
+    return finish();
+  }
   if (state_.global_pending) {
     const RelocalizationOptions& ro = cfg.relocalization;
     if (ro.mode == "off") return lost("no pose, and relocalization is off");
@@ -500,7 +645,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       const std::string why = result.reason;
       set_lost("no pose yet: " + why);
       --state_.consecutive_lost;  // counted once
-      --state_.consecutive_rejected;
+      --state_.consecutive_unfused;
     }
     return finish();
   }
@@ -603,7 +748,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   if (verdict.status == TrackStatus::kLost) {
     set_lost(verdict.reason.empty() ? "no consistent pose" : verdict.reason);
     // The belief moved by the odometry is the next frame's prediction.
-    maybe_relocalize();
+    after_refusal();
     return finish();
   }
 
@@ -696,7 +841,12 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   fig.image_position_sigma_m = filter_.PositionSigma(image_cov);
   fig.image_rotation_sigma_deg = filter_.RotationSigmaDeg(image_cov);
   const bool is_consistent = consistent(nu);
-  const bool fuse = is_consistent && !ambiguous;
+  // A poor fit (high error, few of the visible edges) does not move the
+  // track: it could be the prediction's pull on an image of elsewhere.
+  const bool weak = verdict.status == TrackStatus::kDegraded &&
+                    (chosen.summary.mean_error_px > cfg.status.max_error_ok_px ||
+                     chosen.coverage < icfg.min_coverage_ok);
+  const bool fuse = is_consistent && !ambiguous && !(icfg.enabled && weak);
   MotionFilter fused = filter_;
   if (fuse) {
     const Rigid3 previous_fused = previous;
@@ -762,7 +912,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.world_from_cam = estimate;
     state_.matched = result.matched;
     state_.previous_fused = true;
-    state_.consecutive_rejected = 0;
+    state_.consecutive_unfused = 0;
     if (result.status == TrackStatus::kOk) {
       state_.has_trusted = true;
       state_.last_trusted = estimate;
@@ -778,12 +928,18 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     result.reason = reasons;
     state_.last_motion = Rigid3();
     state_.previous_fused = false;
-    ++state_.consecutive_rejected;
+    ++state_.consecutive_unfused;
   }
   state_.status = result.status;
   state_.consecutive_lost = 0;
   state_.reset_pending = false;
-  if (!fuse) maybe_relocalize();
+  if (fuse) {
+    // The track took the frame: whatever an ambiguous relocalization left
+    // is moot.
+    state_.candidates.clear();
+  } else {
+    after_refusal();
+  }
   return finish();
 }
 

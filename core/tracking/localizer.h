@@ -115,6 +115,16 @@ struct StepMotion {
   Rigid3 prev_robot_from_robot;
 };
 
+// One of the poses an ambiguous global localization left: tracked by the
+// odometry and scored on every frame until one explains the images clearly
+// better than the others (then it is adopted and confirmed like an OK one).
+struct PoseCandidate {
+  Rigid3 world_from_cam;
+  double log_evidence = 0;  // sum over frames of log(its support / the best's)
+  int frames = 0;           // frames it was scored on
+  int misses = 0;           // frames in a row it explained little (dropped at 2)
+};
+
 // A global localization a Step asked for in deferred mode: the frame's
 // segments and the step it was; Relocalizer::Run(segments) answers it, off
 // the caller's thread if it likes, and AcceptRelocalization takes the answer.
@@ -143,10 +153,11 @@ struct LocalizerState {
   Rigid3 last_trusted;                  // world_from_cam of the last OK frame
   long long last_trusted_step = 0;
   double last_trusted_time = IntegrityFigures::kNaN;
-  int consecutive_rejected = 0;         // estimates refused by the checks in a row
+  int consecutive_unfused = 0;          // frames in a row whose estimate did not join the track (LOST, refused)
   int confirm_remaining = 0;            // consistent frames still needed after a relocalization
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
+  std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart
 };
 
 class Localizer {
@@ -196,6 +207,8 @@ class Localizer {
 
  private:
   std::vector<Segment> DetectSegments(const cv::Mat& gray) const;
+  // A pose of step `at_step` moved by the odometry of the steps since.
+  Rigid3 BringToPresent(const Rigid3& world_from_cam, long long at_step) const;
   Matrix6 ResetCovariance() const;  // of a given pose (integrity.reset_*_sigma)
   std::shared_ptr<const Relocalizer> GetRelocalizer() const;
 

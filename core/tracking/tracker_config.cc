@@ -254,8 +254,8 @@ const std::vector<Field>& Fields() {
     f.push_back(Str("relocalization.mode", ULYSSE_REF(std::string, relocalization.mode),
                     {"inline", "deferred", "off"}));
     f.push_back(Int("relocalization.after_lost_frames", ULYSSE_REF(int, relocalization.after_lost_frames), 1));
-    f.push_back(Int("relocalization.after_rejected_frames",
-                    ULYSSE_REF(int, relocalization.after_rejected_frames), 1));
+    f.push_back(Int("relocalization.after_unfused_frames",
+                    ULYSSE_REF(int, relocalization.after_unfused_frames), 1));
     return f;
   }();
   return fields;

@@ -133,8 +133,9 @@ struct RelocalizationOptions {
   // Localizer::Relocalize on a frame and hands the answer back (the server,
   // off its workers); "off": never.
   std::string mode = "inline";
-  int after_lost_frames = 2;         // consecutive LOST frames
-  int after_rejected_frames = 3;     // consecutive frames whose estimate failed the integrity checks
+  int after_lost_frames = 2;         // consecutive LOST frames (then every frame while LOST)
+  int after_unfused_frames = 2;      // consecutive frames whose estimate the checks refused (LOST
+                                     // included), then again every as many frames
 };
 
 struct TrackerConfig {
