@@ -20,43 +20,7 @@ import os
 import subprocess
 import sys
 
-
-def read_tum(path):
-    poses = {}
-    with open(path) as f:
-        for line in f:
-            line = line.split('#')[0].split()
-            if len(line) == 8:
-                poses[round(float(line[0]), 4)] = [float(v) for v in line[1:]]
-    return poses
-
-
-def read_frames(path):
-    out = []
-    with open(path) as f:
-        for line in f:
-            line = line.split('#')[0].split()
-            if len(line) >= 2:
-                out.append(float(line[0]))
-    return out
-
-
-def errors(a, b):
-    t = math.dist(a[:3], b[:3])
-    qa, qb = a[3:], b[3:]
-    dot = abs(sum(x * y for x, y in zip(qa, qb))) / (math.hypot(*qa) * math.hypot(*qb))
-    r = math.degrees(2 * math.acos(min(1.0, dot)))
-    return t, r
-
-
-def percentile(values, q):
-    if not values:
-        return float('nan')
-    v = sorted(values)
-    pos = q * (len(v) - 1)
-    i = int(math.floor(pos))
-    j = min(len(v) - 1, i + 1)
-    return v[i] + (pos - i) * (v[j] - v[i])
+from sequence_io import percentile, pose_errors, read_stamps, read_tum
 
 
 def main():
@@ -71,7 +35,7 @@ def main():
     ap.add_argument('--name', default='')
     ap.add_argument('--quiet', action='store_true')
     a = ap.parse_args()
-    stamps = read_frames(os.path.join(a.sequence, 'frames.txt'))
+    stamps = read_stamps(a.sequence)
     gt = read_tum(os.path.join(a.sequence, 'groundtruth.txt'))
     frames = [int(k) for k in a.frames.split(',')] if a.frames else list(range(1, len(stamps) + 1, a.every))
     rows = []
@@ -84,9 +48,9 @@ def main():
             print('localize_eval: frame %d: no JSON (%s)' % (k, p.stderr.strip()[:200]), file=sys.stderr)
             continue
         truth = gt.get(round(stamps[k - 1], 4))
-        t, rot = errors(r['world_from_cam'], truth) if truth else (float('nan'), float('nan'))
+        t, rot = pose_errors(r['world_from_cam'], truth) if truth else (float('nan'), float('nan'))
         within = t <= a.max_t and rot <= a.max_r
-        candidate = any(all(e <= m for e, m in zip(errors(h['world_from_cam'], truth), (a.max_t, a.max_r)))
+        candidate = any(all(e <= m for e, m in zip(pose_errors(h['world_from_cam'], truth), (a.max_t, a.max_r)))
                         for h in r['hypotheses']) if truth else False
         status = r['status']
         verdict = {'OK': 'right' if within else 'wrong-OK', 'AMBIGUOUS': 'ambiguous', 'FAILED': 'failed'}[status]

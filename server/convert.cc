@@ -315,6 +315,30 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   if (r.relocalization) FromRelocalizeResult(*r.relocalization, out->mutable_relocalization());
 }
 
+IntegrityFigures ToIntegrityFigures(const v1::Integrity& g) {
+  IntegrityFigures f;
+  f.fused = g.fused();
+  f.from_odometry = g.from_odometry();
+  f.rival_excluded = g.rival_excluded();
+  f.rivals_checked = g.rivals_checked();
+  f.confirming = g.confirming();
+  if (g.has_innovation_sigma()) f.innovation_sigma = g.innovation_sigma();
+  if (g.has_innovation_gate()) f.innovation_gate = g.innovation_gate();
+  if (g.has_position_sigma_m()) f.position_sigma_m = g.position_sigma_m();
+  if (g.has_rotation_sigma_deg()) f.rotation_sigma_deg = g.rotation_sigma_deg();
+  if (g.has_image_position_sigma_m()) f.image_position_sigma_m = g.image_position_sigma_m();
+  if (g.has_image_rotation_sigma_deg()) f.image_rotation_sigma_deg = g.image_rotation_sigma_deg();
+  if (g.has_coverage()) f.coverage = g.coverage();
+  if (g.has_spread()) f.spread = g.spread();
+  if (g.has_support_px()) f.support_px = g.support_px();
+  if (g.has_rival_ratio()) f.rival_ratio = g.rival_ratio();
+  if (g.has_rival_distance_m()) f.rival_distance_m = g.rival_distance_m();
+  if (g.has_rival_angle_deg()) f.rival_angle_deg = g.rival_angle_deg();
+  if (g.has_odometry_scale()) f.odometry_scale = g.odometry_scale();
+  if (g.has_odometry_rotation_scale()) f.odometry_rotation_scale = g.odometry_rotation_scale();
+  return f;
+}
+
 void FromRelocalizeResult(const RelocalizeResult& r, v1::Relocalization* out) {
   switch (r.status) {
     case RelocalizeStatus::kOk: out->set_status(v1::RELOCALIZATION_STATUS_OK); break;
@@ -375,6 +399,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   out->set_last_trusted_time(s.last_trusted_time);
   out->set_consecutive_unfused(s.consecutive_unfused);
   out->set_confirm_remaining(s.confirm_remaining);
+  out->set_unverified_remaining(s.unverified_remaining);
   out->set_global_pending(s.global_pending);
   for (const StepMotion& m : s.recent_motions) {
     auto* r = out->add_recent_motions();
@@ -386,6 +411,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
     FromRigid3(c.world_from_cam, p->mutable_world_from_cam());
     p->set_log_evidence(c.log_evidence);
     p->set_frames(c.frames);
+    p->set_misses(c.misses);
   }
 }
 
@@ -449,6 +475,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   state.last_trusted_time = s.last_trusted_time();
   state.consecutive_unfused = s.consecutive_unfused();
   state.confirm_remaining = s.confirm_remaining();
+  state.unverified_remaining = s.unverified_remaining();
   state.global_pending = s.global_pending();
   for (const auto& m : s.recent_motions()) {
     StepMotion sm;
@@ -465,6 +492,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
     if (!ToRigid3(c.world_from_cam(), "state.candidates.world_from_cam", &pc.world_from_cam, error)) return false;
     pc.log_evidence = c.log_evidence();
     pc.frames = c.frames();
+    pc.misses = c.misses();
     state.candidates.push_back(pc);
   }
   *out = std::move(state);

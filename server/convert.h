@@ -45,6 +45,8 @@ TrackStatus ToTrackStatus(v1::TrackStatus status);
 // session id, sequence, timestamps or server-side times).
 void FromStepResult(const StepResult& result, v1::Localization* out);
 void FromRelocalizeResult(const RelocalizeResult& result, v1::Relocalization* out);
+// Absent figures become NaN again.
+IntegrityFigures ToIntegrityFigures(const v1::Integrity& integrity);
 
 void FromLocalizerState(const LocalizerState& state, internal::LocalizerState* out);
 // Stored state: validated like input (a corrupt store must not crash).

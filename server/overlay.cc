@@ -2,9 +2,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <cstdio>
 
+#include "core/tracking/integrity_text.h"
 #include "core/viz/overlay.h"
+#include "server/convert.h"
 
 namespace ulysse::server {
 
@@ -36,6 +39,14 @@ std::string RenderOverlayPng(const cv::Mat& gray, const SiteModel& model, const 
   a.ty = r.attitude().ty();
   a.tz = r.attitude().tz();
   std::vector<std::string> lines{r.session_id(), line, AttitudeText(a)};
+  if (r.status() == v1::TRACK_STATUS_LOST && r.has_last_trusted_world_from_cam()) {
+    lines.push_back(LastTrustedText(r.last_trusted_age_frames(),
+                                    r.last_trusted_age_s() > 0 ? r.last_trusted_age_s() : std::nan("")));
+  }
+  if (r.localizing()) lines.push_back("localizing: a global localization runs for this robot");
+  if (const std::string figures = IntegrityText(ToIntegrityFigures(r.integrity())); !figures.empty()) {
+    lines.push_back(figures);
+  }
   if (!r.reason().empty()) lines.push_back(r.reason());
   DrawTextLines(&canvas, lines);
   std::vector<unsigned char> png;

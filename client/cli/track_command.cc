@@ -22,6 +22,7 @@
 #include "core/estimators/initial_pose.h"
 #include "core/io/sequence.h"
 #include "core/io/trajectory_eval.h"
+#include "core/tracking/integrity_text.h"
 #include "core/tracking/localizer.h"
 #include "core/viz/overlay.h"
 #include "core/viz/trajectory_plot.h"
@@ -277,6 +278,10 @@ int RunTrack(const TrackOptions& o) {
       std::snprintf(head, sizeof head, "frame %zu  %s  %zu matched  %.2f px  %s", indices[k] + 1,
                     ToString(r.status), r.matched.size(), r.mean_error_px, r.path.c_str());
       std::vector<std::string> text = {head, AttitudeText(r.attitude)};
+      if (r.status == TrackStatus::kLost && r.has_last_trusted) {
+        text.push_back(LastTrustedText(r.last_trusted_age_frames, r.last_trusted_age_s));
+      }
+      if (const std::string figures = IntegrityText(r.integrity); !figures.empty()) text.push_back(figures);
       if (!r.reason.empty()) text.push_back(r.reason);
       DrawTextLines(&canvas, text);
       char name[32];

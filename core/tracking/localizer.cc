@@ -36,6 +36,12 @@ constexpr size_t kMaxCandidates = 4;
 constexpr double kCandidateDecision = 0.25;
 constexpr int kCandidateMinFrames = 3;
 constexpr int kCandidateMaxFrames = 30;
+// A pose chosen among candidates is OK only after this many frames in which
+// no symmetric copy of it explains even half as much of the image (raw image
+// support can favour the wrong copy of a nearly symmetric site: the share
+// that tells the copies apart is small).
+constexpr int kUnverifiedFrames = 3;
+constexpr double kUnverifiedRivalRatio = 0.5;
 
 using Clock = SteadyClock;
 double MsSince(Clock::time_point t) { return MillisecondsSince(t); }
@@ -196,6 +202,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.consecutive_lost = 0;
   state_.consecutive_unfused = 0;
   state_.confirm_remaining = 0;
+  state_.unverified_remaining = 0;
   state_.previous_fused = false;
   filter_.Reset(world_from_cam, ResetCovariance());
   state_.filter = filter_.state();
@@ -579,6 +586,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                                  kept[0].first.frames,
                                  std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence));
       AcceptRelocalization(rr, state_.steps);
+      state_.unverified_remaining = kUnverifiedFrames;
       fill_from(kept[0].second);
       state_.matched = result.matched;
       result.status = TrackStatus::kDegraded;
@@ -793,7 +801,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
       for (const Rigid3& S : moves) {
         const Rigid3 start = S * est;
-        if (filter_.Innovation(start, image_cov) > gate) continue;
+        if (state_.unverified_remaining == 0 && filter_.Innovation(start, image_cov) > gate) continue;
         ++fig.rivals_checked;
         add_rival(run_m4(start, m4));
       }
@@ -819,7 +827,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     for (const Rival& r : rivals) {
       const double ratio = chosen.support_px > 0 ? r.outcome.support_px / chosen.support_px : 0.0;
       // The prediction (after a reset: the given pose) excludes it.
-      const bool excluded = icfg.enabled && r.innovation > gate;
+      // Not while the track is unverified: its prediction is the choice under test.
+      const bool excluded = icfg.enabled && r.innovation > gate && state_.unverified_remaining == 0;
       // The strongest rival the prediction does not exclude decides; else the strongest.
       const bool better = best_ratio < 0 || (fig.rival_excluded && !excluded) ||
                           (fig.rival_excluded == excluded && ratio > best_ratio);
@@ -881,6 +890,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                                  fig.position_sigma_m, fig.rotation_sigma_deg, icfg.max_position_sigma_m,
                                  icfg.max_rotation_sigma_deg));
     }
+    if (fuse && fig.image_position_sigma_m > icfg.max_image_position_sigma_m) {
+      AddReason(&reasons, Format("uncertain: the image alone fixes the position to %.3f m (OK needs <= %.3f m)",
+                                 fig.image_position_sigma_m, icfg.max_image_position_sigma_m));
+    }
     if (chosen.coverage < icfg.min_coverage_ok) {
       AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,
                                  100 * icfg.min_coverage_ok));
@@ -899,6 +912,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
   }
   fig.confirming = state_.confirm_remaining;
+  if (state_.unverified_remaining > 0) {
+    const bool told_apart = !(fig.rival_ratio >= kUnverifiedRivalRatio);  // NaN: no rival explains anything
+    if (fuse && told_apart) --state_.unverified_remaining;
+    if (state_.unverified_remaining > 0 || !fuse) {
+      AddReason(&reasons, "unverified: chosen among ambiguous candidates; OK once " +
+                              std::to_string(std::max(1, state_.unverified_remaining)) +
+                              " more frames tell it from its symmetric copies");
+    }
+  }
   result.times.integrity_ms = MsSince(t_integrity) - (m4_ms - m4_before_rivals);
   result.times.m4_ms = m4_ms;
 

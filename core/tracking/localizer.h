@@ -155,6 +155,10 @@ struct LocalizerState {
   double last_trusted_time = IntegrityFigures::kNaN;
   int consecutive_unfused = 0;          // frames in a row whose estimate did not join the track (LOST, refused)
   int confirm_remaining = 0;            // consistent frames still needed after a relocalization
+  // After a pose chosen among ambiguous candidates: frames whose image still
+  // has to tell the pose from its symmetric copies before it may be OK (the
+  // odometry cannot: it moves every copy alike).
+  int unverified_remaining = 0;
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
   std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart

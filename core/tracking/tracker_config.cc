@@ -221,6 +221,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Bool("integrity.enabled", ULYSSE_REF(bool, integrity.enabled)));
     f.push_back(Dbl("integrity.max_position_sigma_m", ULYSSE_REF(double, integrity.max_position_sigma_m), 0, true));
     f.push_back(Dbl("integrity.max_rotation_sigma_deg", ULYSSE_REF(double, integrity.max_rotation_sigma_deg), 0, true));
+    f.push_back(Dbl("integrity.max_image_position_sigma_m", ULYSSE_REF(double, integrity.max_image_position_sigma_m), 0, true));
     f.push_back(Dbl("integrity.pixel_sigma_floor", ULYSSE_REF(double, integrity.pixel_sigma_floor), 0, true));
     f.push_back(Dbl("integrity.innovation_gate_z", ULYSSE_REF(double, integrity.innovation_gate_z), 0, true));
     f.push_back(Dbl("integrity.rival_ratio", ULYSSE_REF(double, integrity.rival_ratio), 0, true));

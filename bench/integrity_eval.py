@@ -1,0 +1,383 @@
+#!/usr/bin/env python3
+"""bench/run sections g, h, i: integrity, global localization, kidnaps.
+
+    bench/integrity_eval.py --ulysse BIN --out DIR [--frames N] [--seeds 101-112]
+                            [--jobs 2] [--every K] [--teabox DIR] SECTION...
+
+Sites: the built-in airlock, corridor and warehouse, and one random site per
+seed made by bench/eval_sites.py (the tracker's defaults were tuned on the
+built-in sites and on seeds below 100; use seeds from 101 on to judge it).
+
+  g  integrity: every site with odometry at 100 %, 75 % and 50 % of the true
+     motion (distance and heading alike), N frames each, default config,
+     first pose given. Per run: OK / DEGRADED / LOST, wrong-OK (OK outside
+     5 cm / 1 deg), success (not LOST, within 5 cm / 1 deg), the model edges
+     the camera sees (mean, from the simulator). And the cost of the checks:
+     the built-in airlock run tracked on one core with integrity on and off,
+     alternately, twice each, median total per frame.
+  h  global localization (`ulysse localize`, nothing of the frame's truth or
+     odometry) on every K-th frame of each site's 100 % run, and on
+     teabox-blender when --teabox is given: right, wrong-OK, ambiguous (truth
+     among the hypotheses), failed, median and p95 time. One core per job.
+  i  kidnaps: every site, odometry 75 %, carried unseen after frame 25 to
+     path position 50 and after frame 55 to position 10 (80 frames). Per
+     kidnap: frames until the status is no longer OK (1 = the first frame
+     after the carry) and until it is OK and right again; wrong-OK frames.
+
+Every run's sequence, report and log stay in DIR; each section also writes
+DIR/<section>.txt (the table) and DIR/<section>.json.
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+
+from sequence_io import percentile, pose_errors, read_stamps, read_tum
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+BUILT_IN = ['airlock', 'corridor', 'warehouse']
+ODOMETRY = [('100%', '1.0'), ('75%', '0.75'), ('50%', '0.5')]
+KIDNAPS = [(25, 50), (55, 10)]
+
+
+def run(cmd, log):
+    with open(log, 'w') as f:
+        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+
+
+class Bench:
+    def __init__(self, a):
+        self.a = a
+        self.out = os.path.abspath(a.out)
+        os.makedirs(self.out, exist_ok=True)
+        self.sites = self.make_sites()
+
+    def make_sites(self):
+        """[(name, site directory)]: the built-in ones, then the random ones."""
+        sites = [(s, os.path.join(ROOT, 'data', 'sites', s)) for s in BUILT_IN]
+        if self.a.seeds:
+            p = subprocess.run([sys.executable, os.path.join(HERE, 'eval_sites.py'), '--out',
+                                os.path.join(self.out, 'sites'), '--seeds', self.a.seeds],
+                               capture_output=True, text=True, check=True)
+            sites += [(os.path.basename(d), d) for d in p.stdout.split()]
+        return sites
+
+    def parallel(self, jobs):
+        """Runs the callables two (--jobs) at a time; each gets its job slot."""
+        with concurrent.futures.ThreadPoolExecutor(self.a.jobs) as pool:
+            slots = list(range(self.a.jobs))
+            lock = threading.Lock()
+
+            def wrap(job):
+                with lock:
+                    slot = slots.pop()
+                try:
+                    return job(slot)
+                finally:
+                    with lock:
+                        slots.append(slot)
+            return list(pool.map(wrap, jobs))
+
+    def pinned(self, slot, cmd):
+        """One core per job: taskset -c SLOT."""
+        return ['taskset', '-c', str(slot % os.cpu_count())] + cmd
+
+    def simulate(self, site_dir, out, args):
+        if os.path.exists(os.path.join(out, 'sequence.yaml')) and self.a.reuse:
+            return 0
+        return run([self.a.ulysse, 'simulate', '--site', site_dir, '--out', out, '--quiet'] + args, out + '.sim.log')
+
+    def track(self, seq, report, extra=()):
+        return run([self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose', '--report', report]
+                   + list(extra), report[:-5] + '.log')
+
+    # ------------------------------------------------------------------ g
+    def section_g(self):
+        runs = []
+        for i, (name, site_dir) in enumerate(self.sites):
+            for j, (label, scale) in enumerate(ODOMETRY):
+                runs.append((name, site_dir, label, scale, 1000 + 10 * i + j))
+        d = os.path.join(self.out, 'g')
+        os.makedirs(d, exist_ok=True)
+
+        def job(r):
+            name, site_dir, label, scale, seed = r
+
+            def go(slot):
+                seq = os.path.join(d, '%s_odo%s' % (name, label.rstrip('%')))
+                self.simulate(site_dir, seq, ['--frames', str(self.a.frames), '--seed', str(seed),
+                                              '--odometry-scale', scale, '--odometry-yaw-scale', scale])
+                self.track(seq, seq + '.json')
+                return seq
+            return go
+        seqs = self.parallel([job(r) for r in runs])
+        rows = []
+        for (name, site_dir, label, scale, seed), seq in zip(runs, seqs):
+            row = {'site': name, 'odometry': label, 'seed': seed}
+            try:
+                fr = json.load(open(seq + '.json'))['frames']
+            except (OSError, ValueError, KeyError) as e:
+                row['error'] = str(e)
+                rows.append(row)
+                continue
+            row['frames'] = len(fr)
+            row['ok'] = sum(f['status'] == 'OK' for f in fr)
+            row['degraded'] = sum(f['status'] == 'DEGRADED' for f in fr)
+            row['lost'] = sum(f['status'] == 'LOST' for f in fr)
+            row['wrong_ok'] = sum(f['status'] == 'OK' and not f.get('success') for f in fr)
+            row['success'] = sum(bool(f.get('success')) for f in fr)
+            row['worst_wrong_ok_m'] = max([f['t_err_m'] for f in fr if f['status'] == 'OK' and not f.get('success')]
+                                          or [0.0])
+            row['integrity_ms_median'] = percentile([f['time_ms'].get('integrity') for f in fr], 0.5)
+            row['visible_edges_mean'] = sim_figure(seq, 'visible_edges_mean')
+            rows.append(row)
+        cost = self.checks_cost(d)
+        lines = ['   %-14s %5s %6s %4s %4s %4s %8s %8s %7s %6s' % (
+            'site', 'odom', 'frames', 'OK', 'DEG', 'LOST', 'wrong-OK', 'success', 'edges', 'chk_ms')]
+        for r in rows:
+            if 'error' in r:
+                lines.append('   %-14s %5s no report (%s)' % (r['site'], r['odometry'], r['error']))
+                continue
+            lines.append('   %-14s %5s %6d %4d %4d %4d %8d %7.1f%% %7.1f %6.3f' % (
+                r['site'], r['odometry'], r['frames'], r['ok'], r['degraded'], r['lost'], r['wrong_ok'],
+                100.0 * r['success'] / max(1, r['frames']), r['visible_edges_mean'], r['integrity_ms_median']))
+        good = [r for r in rows if 'error' not in r]
+        frames = sum(r['frames'] for r in good)
+        below = [r for r in good if r['success'] < 0.97 * r['frames']]
+        lines.append('   all: %d runs, %d frames, OK %d, DEGRADED %d, LOST %d, wrong-OK %d (worst %.2f m), '
+                     'success %.1f%%; runs below 97%% success: %d (%s)' % (
+                         len(good), frames, sum(r['ok'] for r in good), sum(r['degraded'] for r in good),
+                         sum(r['lost'] for r in good), sum(r['wrong_ok'] for r in good),
+                         max([r['worst_wrong_ok_m'] for r in good] or [0]),
+                         100.0 * sum(r['success'] for r in good) / max(1, frames), len(below),
+                         ', '.join('%s %s' % (r['site'], r['odometry']) for r in below) or '-'))
+        by_kind = {}
+        for r in good:
+            kind = r['site'].split('-')[0]
+            k = by_kind.setdefault(kind, [0, 0, 0])
+            k[0] += r['frames']
+            k[1] += r['success']
+            k[2] += r['wrong_ok']
+        lines.append('   by kind: ' + '; '.join('%s %d frames, success %.1f%%, wrong-OK %d' % (
+            k, v[0], 100.0 * v[1] / max(1, v[0]), v[2]) for k, v in sorted(by_kind.items())))
+        lines.append('   edges: mean model edges in view (simulator); chk_ms: median Localizer integrity stage '
+                     '(rival M4 runs are counted in m4)')
+        if cost:
+            lines.append('   cost of the checks, airlock 100%% run, one core (taskset -c 0), %d frames, median total '
+                         'per frame: on %s ms, off %s ms; added %.3f ms (%.3f, %.3f by pair)' % (
+                             cost['frames'], '/'.join('%.3f' % v for v in cost['on']),
+                             '/'.join('%.3f' % v for v in cost['off']), cost['added_ms'], *cost['added_by_pair']))
+        self.write('g', {'runs': rows, 'checks_cost': cost}, lines)
+
+    def checks_cost(self, d):
+        seq = os.path.join(d, 'airlock_odo100')
+        if not os.path.exists(os.path.join(seq, 'sequence.yaml')):
+            return None
+        off = os.path.join(d, 'integrity_off.yaml')
+        with open(off, 'w') as f:
+            f.write('integrity:\n  enabled: false\n')
+        on, offs = [], []
+        for k in range(2):
+            for enabled in (True, False):
+                report = os.path.join(d, 'cost_%s_%d.json' % ('on' if enabled else 'off', k))
+                extra = [] if enabled else ['--config', off]
+                run(['taskset', '-c', '0', self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose',
+                     '--report', report] + extra, report[:-5] + '.log')
+                try:
+                    s = json.load(open(report))['summary']
+                except (OSError, ValueError):
+                    return None
+                (on if enabled else offs).append(s['time_ms']['total_median'])
+        pairs = [a - b for a, b in zip(on, offs)]
+        return {'frames': s['frames'], 'on': on, 'off': offs, 'added_by_pair': pairs,
+                'added_ms': sum(pairs) / len(pairs)}
+
+    # ------------------------------------------------------------------ h
+    def section_h(self):
+        d = os.path.join(self.out, 'h')
+        os.makedirs(d, exist_ok=True)
+        targets = []
+        for i, (name, site_dir) in enumerate(self.sites):
+            seq = os.path.join(self.out, 'g', '%s_odo100' % name)
+            if not os.path.exists(os.path.join(seq, 'sequence.yaml')):
+                seq = os.path.join(d, name)
+                self.simulate(site_dir, seq, ['--frames', str(self.a.frames), '--seed', str(1000 + 10 * i)])
+            targets.append((name, seq, self.a.every))
+        if self.a.teabox and os.path.exists(os.path.join(self.a.teabox, 'sequence.yaml')):
+            targets.append(('teabox-blender', self.a.teabox, self.a.teabox_every))
+        jobs = []
+        for name, seq, every in targets:
+            n = len(read_stamps(seq))
+            for k in range(1, n + 1, every):
+                jobs.append((name, seq, k))
+
+        def job(j):
+            name, seq, k = j
+
+            def go(slot):
+                p = subprocess.run(self.pinned(slot, [self.a.ulysse, 'localize', '--sequence', seq, '--frame', str(k),
+                                                      '--json']), capture_output=True, text=True)
+                try:
+                    return json.loads(p.stdout)
+                except ValueError:
+                    return {'error': p.stderr.strip()[:300]}
+            return go
+        answers = self.parallel([job(j) for j in jobs])
+        per_site = {}
+        truth_cache = {}
+        for (name, seq, k), r in zip(jobs, answers):
+            if seq not in truth_cache:
+                truth_cache[seq] = (read_stamps(seq), read_tum(os.path.join(seq, 'groundtruth.txt')))
+            stamps, gt = truth_cache[seq]
+            truth = gt.get(round(stamps[k - 1], 4))
+            tol = (0.005, 1.0) if name == 'teabox-blender' else (0.05, 1.0)
+            s = per_site.setdefault(name, {'site': name, 'frames': 0, 'right': 0, 'wrong_ok': 0, 'ambiguous': 0,
+                                           'ambiguous_with_truth': 0, 'failed': 0, 'errors': 0, 'times': [],
+                                           'tolerance': tol, 'rows': []})
+            s['frames'] += 1
+            if 'error' in r or truth is None:
+                s['errors'] += 1
+                s['rows'].append({'frame': k, 'error': r.get('error', 'no ground truth')})
+                continue
+            t, rot = pose_errors(r['world_from_cam'], truth)
+            within = t <= tol[0] and rot <= tol[1]
+            among = any(all(e <= m for e, m in zip(pose_errors(h['world_from_cam'], truth), tol))
+                        for h in r['hypotheses'])
+            s['times'].append(r['time_ms'])
+            if r['status'] == 'OK':
+                s['right' if within else 'wrong_ok'] += 1
+            elif r['status'] == 'AMBIGUOUS':
+                s['ambiguous'] += 1
+                s['ambiguous_with_truth'] += among
+            else:
+                s['failed'] += 1
+            s['rows'].append({'frame': k, 'status': r['status'], 't_err_m': t, 'r_err_deg': rot,
+                              'truth_among_hypotheses': among, 'time_ms': r['time_ms'], 'reason': r.get('reason', '')})
+        lines = ['   %-15s %6s %6s %8s %14s %6s %9s %9s' % ('site', 'frames', 'right', 'wrong-OK',
+                                                              'ambig (truth)', 'failed', 'p50 ms', 'p95 ms')]
+        total = {'frames': 0, 'right': 0, 'wrong_ok': 0, 'ambiguous': 0, 'ambiguous_with_truth': 0, 'failed': 0,
+                 'times': []}
+        for s in per_site.values():
+            s['time_ms_median'] = percentile(s['times'], 0.5)
+            s['time_ms_p95'] = percentile(s['times'], 0.95)
+            lines.append('   %-15s %6d %6d %8d %8d (%3d) %6d %9.0f %9.0f%s' % (
+                s['site'], s['frames'], s['right'], s['wrong_ok'], s['ambiguous'], s['ambiguous_with_truth'],
+                s['failed'] + s['errors'], s['time_ms_median'], s['time_ms_p95'],
+                '  (5 mm)' if s['site'] == 'teabox-blender' else ''))
+            for key in total:
+                total[key] += s[key]
+        lines.append('   %-15s %6d %6d %8d %8d (%3d) %6d %9.0f %9.0f' % (
+            'all', total['frames'], total['right'], total['wrong_ok'], total['ambiguous'],
+            total['ambiguous_with_truth'], total['failed'], percentile(total['times'], 0.5),
+            percentile(total['times'], 0.95)))
+        lines.append('   right: OK within 5 cm / 1 deg (teabox 5 mm / 1 deg); ambig (truth): AMBIGUOUS, and of '
+                     'those the truth among the hypotheses; every %d-th frame, one core per job' % self.a.every)
+        for s in per_site.values():
+            del s['times']
+        self.write('h', {'sites': list(per_site.values())}, lines)
+
+    # ------------------------------------------------------------------ i
+    def section_i(self):
+        d = os.path.join(self.out, 'i')
+        os.makedirs(d, exist_ok=True)
+        frames = max(self.a.frames, KIDNAPS[-1][0] + 25)
+        runs = [(name, site_dir, 2000 + i) for i, (name, site_dir) in enumerate(self.sites)]
+
+        def job(r):
+            name, site_dir, seed = r
+
+            def go(slot):
+                seq = os.path.join(d, name)
+                args = ['--frames', str(frames), '--seed', str(seed), '--odometry-scale', '0.75',
+                        '--odometry-yaw-scale', '0.75']
+                for k, m in KIDNAPS:
+                    args += ['--kidnap', '%d:%d' % (k, m)]
+                self.simulate(site_dir, seq, args)
+                self.track(seq, seq + '.json')
+                return seq
+            return go
+        seqs = self.parallel([job(r) for r in runs])
+        rows = []
+        for (name, _, _), seq in zip(runs, seqs):
+            try:
+                fr = json.load(open(seq + '.json'))['frames']
+            except (OSError, ValueError, KeyError) as e:
+                rows.append({'site': name, 'error': str(e)})
+                continue
+            by_index = {f['index']: f for f in fr}
+            row = {'site': name, 'frames': len(fr), 'wrong_ok': sum(f['status'] == 'OK' and not f.get('success')
+                                                                    for f in fr), 'kidnaps': []}
+            for n, (k, m) in enumerate(KIDNAPS):
+                end = KIDNAPS[n + 1][0] if n + 1 < len(KIDNAPS) else len(fr)
+                after = [by_index[i] for i in range(k + 1, end + 1) if i in by_index]
+                not_ok = next((i + 1 for i, f in enumerate(after) if f['status'] != 'OK'), None)
+                right = next((i + 1 for i, f in enumerate(after) if f['status'] == 'OK' and f.get('success')), None)
+                row['kidnaps'].append({'after_frame': k, 'to_position': m, 'frames_to_not_ok': not_ok,
+                                       'frames_to_right': right,
+                                       'wrong_ok': sum(f['status'] == 'OK' and not f.get('success') for f in after)})
+            rows.append(row)
+        lines = ['   %-14s %-8s %12s %12s %8s' % ('site', 'kidnap', 'to not-OK', 'to right OK', 'wrong-OK')]
+        fmt = lambda v: '-' if v is None else str(v)
+        for r in rows:
+            if 'error' in r:
+                lines.append('   %-14s no report (%s)' % (r['site'], r['error']))
+                continue
+            for k in r['kidnaps']:
+                lines.append('   %-14s %-8s %12s %12s %8d' % (r['site'], '%d:%d' % (k['after_frame'], k['to_position']),
+                                                             fmt(k['frames_to_not_ok']), fmt(k['frames_to_right']),
+                                                             k['wrong_ok']))
+        ks = [k for r in rows if 'error' not in r for k in r['kidnaps']]
+        within = lambda key, n: sum(1 for k in ks if k[key] is not None and k[key] <= n)
+        lines.append('   all: %d kidnaps; not OK within 1 frame: %d; OK and right again within 10 frames: %d, '
+                     'later: %d, never: %d; wrong-OK frames over the runs: %d' % (
+                         len(ks), within('frames_to_not_ok', 1), within('frames_to_right', 10),
+                         sum(1 for k in ks if k['frames_to_right'] is not None and k['frames_to_right'] > 10),
+                         sum(1 for k in ks if k['frames_to_right'] is None),
+                         sum(r['wrong_ok'] for r in rows if 'error' not in r)))
+        lines.append('   %d frames per run, odometry 75 %%, kidnaps after frame K to path position M (K:M); counts are '
+                     'frames after K (1 = the first frame after the carry); "-" = not within the run' % frames)
+        self.write('i', {'runs': rows}, lines)
+
+    def write(self, section, data, lines):
+        with open(os.path.join(self.out, section + '.json'), 'w') as f:
+            json.dump(data, f, indent=1)
+        with open(os.path.join(self.out, section + '.txt'), 'w') as f:
+            f.write('\n'.join(lines) + '\n')
+        print('\n'.join(lines), flush=True)
+
+
+def sim_figure(seq, key):
+    try:
+        for line in open(os.path.join(seq, 'simulation.yaml')):
+            if line.startswith(key + ':'):
+                return float(line.split(':', 1)[1])
+    except (OSError, ValueError):
+        pass
+    return float('nan')
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--ulysse', required=True)
+    ap.add_argument('--out', required=True)
+    ap.add_argument('--frames', type=int, default=80)
+    ap.add_argument('--seeds', default='101-112', help="eval_sites.py seeds ('' for the built-in sites only)")
+    ap.add_argument('--jobs', type=int, default=2)
+    ap.add_argument('--every', type=int, default=10, help='h: every K-th frame of each site')
+    ap.add_argument('--teabox', default='', help='h: also teabox-blender (free motion)')
+    ap.add_argument('--teabox-every', type=int, default=10)
+    ap.add_argument('--reuse', action='store_true', help='keep sequences already simulated in --out')
+    ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
+    a = ap.parse_args()
+    b = Bench(a)
+    for s in a.sections:
+        getattr(b, 'section_' + s)()
+
+
+if __name__ == '__main__':
+    main()

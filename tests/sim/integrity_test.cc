@@ -1,0 +1,239 @@
+// What OK means (issue 10): the tracker's integrity checks and its recovery,
+// on runs rendered from the built-in sites.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/scene/model_loader.h"
+#include "core/scene/structure_symmetry.h"
+#include "core/tracking/integrity_text.h"
+#include "tests/support/simulated_run.h"
+
+namespace ulysse {
+namespace {
+
+using testing::SimulatedRun;
+
+std::string Describe(const StepResult& r, size_t i) {
+  return "frame " + std::to_string(i + 1) + " " + ToString(r.status) + " path " + r.path + ": " + r.reason;
+}
+
+// Odometry that claims a motion the images contradict: the frame is not OK,
+// the reason says so, and the track goes on once the odometry agrees again.
+TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
+  sim::RunOptions options;
+  options.frames = 14;
+  options.seed = 11;
+  const SimulatedRun run("airlock", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  // Frame 8's odometry puts the robot 0.3 m to the side of where it drives
+  // (close enough for M4 to find the image's pose from the prediction).
+  const Rigid3 side(Eigen::Quaterniond::Identity(), Vector3(0.3, 0, 0));
+  int not_ok_after_jump = 0;
+  for (size_t i = 0; i < run.size(); ++i) {
+    Odometry odometry = run.OdometryOf(i);
+    ASSERT_EQ(odometry.kind, Odometry::Kind::kAbsolute);
+    if (i == 7) odometry.pose = side * odometry.pose;
+    const StepResult r = localizer->Step(run.Image(i), odometry, run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    if (i < 7) EXPECT_EQ(r.status, TrackStatus::kOk);
+    if (i == 7) {
+      EXPECT_NE(r.status, TrackStatus::kOk);
+      EXPECT_NE(r.reason.find("inconsistent with the odometry"), std::string::npos);
+      EXPECT_GT(r.integrity.innovation_sigma, r.integrity.innovation_gate);
+      EXPECT_FALSE(r.integrity.fused);
+      EXPECT_NE(IntegrityText(r.integrity).find("refused"), std::string::npos);
+    }
+    if (i > 7 && r.status != TrackStatus::kOk) ++not_ok_after_jump;
+    if (i == run.size() - 1) EXPECT_EQ(r.status, TrackStatus::kOk) << "the track did not recover";
+  }
+  // Frame 9's odometry step (back from the side) is just as wrong.
+  EXPECT_LE(not_ok_after_jump, 3);
+}
+
+// While LOST the result is the last trusted pose with its age, never an
+// extrapolation; the track comes back when the images do.
+TEST(IntegrityGate, LostReportsTheLastTrustedPoseAndItsAge) {
+  sim::RunOptions options;
+  options.frames = 12;
+  options.seed = 12;
+  const SimulatedRun run("airlock", options);
+  TrackerConfig config;
+  config.relocalization.mode = "off";  // the images come back: no global search needed
+  auto localizer = run.MakeLocalizer(config);
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  Rigid3 trusted;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const bool blind = i >= 5 && i < 9;  // a covered lens: a black image
+    const cv::Mat image = blind ? cv::Mat::zeros(run.Image(i).size(), CV_8UC1) : run.Image(i);
+    const double t = run.sequence().frames[i].timestamp;
+    const StepResult r = localizer->Step(image, run.OdometryOf(i), t);
+    SCOPED_TRACE(Describe(r, i));
+    if (!blind) {
+      EXPECT_NE(r.status, TrackStatus::kLost);
+      if (r.status == TrackStatus::kOk) trusted = r.world_from_cam;
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+      continue;
+    }
+    ASSERT_EQ(r.status, TrackStatus::kLost);
+    ASSERT_TRUE(r.has_last_trusted);
+    EXPECT_EQ(r.last_trusted_age_frames, static_cast<long long>(i - 4));
+    EXPECT_NEAR(r.last_trusted_age_s, t - run.sequence().frames[4].timestamp, 1e-9);
+    EXPECT_LT(PositionDistance(r.world_from_cam, trusted), 1e-12) << "LOST must not move the pose";
+    EXPECT_LT(PositionDistance(r.last_trusted_world_from_cam, trusted), 1e-12);
+    EXPECT_TRUE(r.matched.empty());
+  }
+}
+
+// A robot carried elsewhere unseen: not OK on the first frame after, OK at
+// the right place again within 10 frames, no wrong OK on the way.
+TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
+  sim::RunOptions options;
+  options.frames = 40;
+  options.seed = 13;
+  options.odometry_scale = 0.75;
+  options.kidnaps = {{15, 32}};
+  const SimulatedRun run("airlock", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  int first_right_after = -1;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    const bool right = run.Right(r.world_from_cam, i);
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
+    if (i < 15) EXPECT_EQ(r.status, TrackStatus::kOk);
+    if (i == 15) EXPECT_NE(r.status, TrackStatus::kOk) << "the carry went unnoticed";
+    if (i > 15 && first_right_after < 0 && r.status == TrackStatus::kOk && right) {
+      first_right_after = static_cast<int>(i) - 14;
+    }
+  }
+  ASSERT_GT(first_right_after, 0) << "never OK again";
+  EXPECT_LE(first_right_after, 10);
+}
+
+// The warehouse repeats its cabinets and reads the same from either end of
+// its aisle. Tracked from a known start with odometry at 50 % in distance
+// and heading, no frame is OK at a wrong place and the track holds; started
+// from nowhere, the first frames are ambiguous, not a guess, and no copy of
+// the pose is ever reported OK.
+TEST(Ambiguity, WarehouseNeverReportsAWrongPoseOk) {
+  const sim::Site site = sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / "warehouse");
+  const std::vector<StructureSymmetry> symmetries = FindStructureSymmetries(LoadSiteModel(site.model_path));
+  bool period = false, half_turn = false;
+  for (const StructureSymmetry& s : symmetries) {
+    period = period || s.kind == StructureSymmetry::Kind::kTranslation;
+    half_turn = half_turn || s.kind == StructureSymmetry::Kind::kHalfTurn;
+  }
+  EXPECT_TRUE(period);
+  EXPECT_TRUE(half_turn);
+
+  sim::RunOptions options;
+  options.frames = 30;
+  options.seed = 14;
+  options.odometry_scale = 0.5;
+  options.odometry_yaw_scale = 0.5;
+  const SimulatedRun run("warehouse", options);
+  for (const bool global : {false, true}) {
+    SCOPED_TRACE(global ? "from nowhere" : "from the first pose");
+    auto localizer = run.MakeLocalizer();
+    if (global) {
+      localizer->ResetGlobal();
+    } else {
+      localizer->Reset(run.sequence().initial_world_from_cam.value());
+    }
+    int right = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status != TrackStatus::kLost && run.Right(r.world_from_cam, i)) ++right;
+      if (global && i == 0) {
+        EXPECT_NE(r.status, TrackStatus::kOk);
+        EXPECT_NE(r.reason.find("AMBIGUOUS"), std::string::npos);
+        ASSERT_TRUE(r.relocalization.has_value());
+        EXPECT_GE(r.relocalization->hypotheses.size(), 2u);
+      }
+    }
+    if (!global) EXPECT_GE(right, 27) << "of " << run.size();
+  }
+}
+
+// Global localization from one frame of each built-in site: OK at the right
+// pose, or AMBIGUOUS with the right pose among the hypotheses; never OK
+// elsewhere. The airlock is not symmetric: it must be found.
+TEST(GlobalLocalization, FramesOfEachBuiltInSite) {
+  struct Case {
+    const char* site;
+    std::vector<size_t> frames;
+    bool must_be_ok;
+  };
+  for (const Case& c : {Case{"airlock", {2, 11}, true}, Case{"corridor", {5}, false}, Case{"warehouse", {7}, false}}) {
+    sim::RunOptions options;
+    options.frames = 12;
+    options.seed = 15;
+    const SimulatedRun run(c.site, options);
+    auto localizer = run.MakeLocalizer();
+    for (const size_t i : c.frames) {
+      const RelocalizeResult r = localizer->Relocalize(run.Image(i));
+      SCOPED_TRACE(std::string(c.site) + " frame " + std::to_string(i + 1) + " " + ToString(r.status) + ": " +
+                   r.reason);
+      bool among = false;
+      for (const PoseHypothesis& h : r.hypotheses) among = among || run.Right(h.world_from_cam, i);
+      switch (r.status) {
+        case RelocalizeStatus::kOk:
+          EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+          break;
+        case RelocalizeStatus::kAmbiguous:
+          EXPECT_FALSE(c.must_be_ok);
+          EXPECT_GE(r.hypotheses.size(), 2u);
+          EXPECT_TRUE(among) << "the truth is not among the hypotheses";
+          break;
+        case RelocalizeStatus::kFailed:
+          ADD_FAILURE() << "failed";
+          break;
+      }
+    }
+  }
+}
+
+// No pose at all: `ResetGlobal`, and the tracker finds itself from the images.
+TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
+  sim::RunOptions options;
+  options.frames = 10;
+  options.seed = 16;
+  const SimulatedRun run("airlock", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->ResetGlobal();
+  int ok_right = 0;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      ++ok_right;
+    }
+  }
+  EXPECT_GE(ok_right, 6);
+}
+
+TEST(IntegrityText, SaysWhatDecidedAndLeavesOutWhatDoesNotApply) {
+  IntegrityFigures f;
+  EXPECT_EQ(IntegrityText(f), "");
+  f.innovation_sigma = 2.2;
+  f.innovation_gate = 4.1;
+  f.from_odometry = true;
+  f.coverage = 0.79;
+  f.fused = true;
+  EXPECT_EQ(IntegrityText(f), "odometry 2.2/4.1 sigma  cover 79%  fused");
+  f.rival_ratio = 0.9;
+  f.rival_distance_m = 0.9;
+  f.fused = false;
+  EXPECT_EQ(IntegrityText(f), "odometry 2.2/4.1 sigma  rival 90% 0.90 m away  cover 79%  refused");
+  EXPECT_EQ(LastTrustedText(12, 6.0), "showing the last trusted pose, 12 frames (6.0 s) old");
+}
+
+}  // namespace
+}  // namespace ulysse

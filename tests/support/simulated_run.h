@@ -1,0 +1,77 @@
+#pragma once
+// A run rendered by the simulator into a scratch directory (removed with the
+// object) and loaded back, with per-frame access for tests that step a
+// Localizer through it.
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/io/sequence.h"
+#include "core/tracking/localizer.h"
+#include "core/tracking/relocalizer.h"
+#include "sim/run_generator.h"
+#include "sim/site.h"
+
+namespace ulysse::testing {
+
+class SimulatedRun {
+ public:
+  // `site`: a built-in site name (data/sites/<site>).
+  SimulatedRun(const std::string& site, const sim::RunOptions& options) {
+    static std::atomic<int> counter{0};
+    dir_ = std::filesystem::temp_directory_path() /
+           ("ulysse_run_" + site + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(dir_);
+    summary_ = sim::GenerateRun(sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / site), options,
+                                dir_);
+    sequence_ = LoadSequence(dir_);
+  }
+  ~SimulatedRun() { std::filesystem::remove_all(dir_); }
+  SimulatedRun(const SimulatedRun&) = delete;
+  SimulatedRun& operator=(const SimulatedRun&) = delete;
+
+  const Sequence& sequence() const { return sequence_; }
+  const sim::RunSummary& summary() const { return summary_; }
+  const std::filesystem::path& dir() const { return dir_; }
+  size_t size() const { return sequence_.frames.size(); }
+
+  cv::Mat Image(size_t i) const { return cv::imread(sequence_.frames[i].path.string(), cv::IMREAD_GRAYSCALE); }
+  const Rigid3& Truth(size_t i) const { return sequence_.groundtruth[i].pose; }
+  // The frame's absolute odometry (None when the run has none).
+  Odometry OdometryOf(size_t i) const {
+    for (const StampedPose& o : sequence_.odometry) {
+      if (std::abs(o.timestamp - sequence_.frames[i].timestamp) < 1e-6) return Odometry::Absolute(o.pose);
+    }
+    return Odometry::None();
+  }
+  MotionSpec Motion() const {
+    MotionSpec motion;
+    motion.model = sequence_.motion;
+    motion.up = sequence_.up;  // the odometry is the camera's: no mount here
+    return motion;
+  }
+  // As `ulysse track` makes it: the camera level from the manifest's mount.
+  std::unique_ptr<Localizer> MakeLocalizer(const TrackerConfig& config = {}) const {
+    auto localizer = std::make_unique<Localizer>(std::make_shared<const SiteModel>(sequence_.model),
+                                                 sequence_.camera, config, Motion());
+    if (const std::optional<CameraLevel> level = CameraLevelOfSequence(sequence_)) localizer->SetCameraLevel(*level);
+    return localizer;
+  }
+  // Within 5 cm and 1 degree of the truth of frame i.
+  bool Right(const Rigid3& world_from_cam, size_t i) const {
+    return PositionDistance(world_from_cam, Truth(i)) <= 0.05 && RotationDistanceDeg(world_from_cam, Truth(i)) <= 1.0;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  sim::RunSummary summary_;
+  Sequence sequence_;
+};
+
+}  // namespace ulysse::testing
