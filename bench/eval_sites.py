@@ -2,7 +2,7 @@
 """Random sites of the built-in kinds, for judging the tracker on sites it was
 never tuned on (bench/run g, h, i).
 
-    bench/eval_sites.py --out DIR [--seeds 101-108] [--kinds corridor,hall,airlock,warehouse]
+    bench/eval_sites.py --out DIR [--seeds 201-212] [--kinds corridor,hall,airlock,warehouse]
 
 Each seed makes one site directory DIR/<kind>-<seed>/ (site.yaml, model.cao,
 scene.cao, parts/) that `ulysse simulate --site DIR/<kind>-<seed>` renders. The
@@ -10,7 +10,8 @@ kind is kinds[seed % len(kinds)]; everything else (dimensions, spacing of the
 repeated structure, what the model lacks, camera, mount, lighting, clutter,
 path) is drawn from the seed. The geometry comes from data/sites/make_sites.py.
 The defaults of the tracker were tuned on the built-in sites and on seeds
-below 100 only; bench/run uses seeds from 101 on.
+below 100 and 101-112 (the last fix of issue 10 was found on those);
+bench/run judges it on seeds from 201 on.
 """
 import argparse
 import math
@@ -209,7 +210,7 @@ def parse_seeds(text):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--out', required=True)
-    ap.add_argument('--seeds', default='101-108')
+    ap.add_argument('--seeds', default='201-212')
     ap.add_argument('--kinds', default=','.join(KINDS))
     a = ap.parse_args()
     kinds = a.kinds.split(',')

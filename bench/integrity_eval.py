@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """bench/run sections g, h, i: integrity, global localization, kidnaps.
 
-    bench/integrity_eval.py --ulysse BIN --out DIR [--frames N] [--seeds 101-112]
+    bench/integrity_eval.py --ulysse BIN --out DIR [--frames N] [--seeds 201-212]
                             [--jobs 2] [--every K] [--teabox DIR] SECTION...
 
 Sites: the built-in airlock, corridor and warehouse, and one random site per
 seed made by bench/eval_sites.py (the tracker's defaults were tuned on the
-built-in sites and on seeds below 100; use seeds from 101 on to judge it).
+built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on).
 
   g  integrity: every site with odometry at 100 %, 75 % and 50 % of the true
      motion (distance and heading alike), N frames each, default config,
@@ -366,7 +366,7 @@ def main():
     ap.add_argument('--ulysse', required=True)
     ap.add_argument('--out', required=True)
     ap.add_argument('--frames', type=int, default=80)
-    ap.add_argument('--seeds', default='101-112', help="eval_sites.py seeds ('' for the built-in sites only)")
+    ap.add_argument('--seeds', default='201-212', help="eval_sites.py seeds ('' for the built-in sites only)")
     ap.add_argument('--jobs', type=int, default=2)
     ap.add_argument('--every', type=int, default=10, help='h: every K-th frame of each site')
     ap.add_argument('--teabox', default='', help='h: also teabox-blender (free motion)')
