@@ -418,6 +418,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // LOST: no pose. The result carries the last trusted pose, never an
   // extrapolation; the belief goes on by odometry (or stays) for the search.
   auto set_lost = [&](const std::string& reason) {
+    state_.previous_passed = false;
     result.status = TrackStatus::kLost;
     result.reason = reason;
     result.world_from_cam = state_.has_trusted ? state_.last_trusted : state_.world_from_cam;
@@ -904,6 +905,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
   }
   for (const std::string& n : notes) AddReason(&reasons, n);
+  // OK needs two frames in a row that pass (a given first pose counts as
+  // one): a single frame that passes after doubtful ones may be a jump to a
+  // wrong but consistent pose.
+  const bool passes = fuse && reasons.empty();
+  if (icfg.enabled && passes && !init && !state_.previous_passed && state_.confirm_remaining == 0 &&
+      state_.unverified_remaining == 0) {
+    AddReason(&reasons, "confirming: the previous frame was not OK");
+  }
+  state_.previous_passed = passes;
   if (fuse && state_.confirm_remaining > 0) {
     --state_.confirm_remaining;
     if (state_.confirm_remaining > 0) {

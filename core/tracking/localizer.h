@@ -149,6 +149,7 @@ struct LocalizerState {
   // Integrity.
   MotionFilterState filter;             // the belief: prediction and its uncertainty
   bool previous_fused = false;          // the last step's estimate was accepted (odometry calibration)
+  bool previous_passed = false;         // the last step passed every check for OK (OK needs two in a row)
   bool has_trusted = false;
   Rigid3 last_trusted;                  // world_from_cam of the last OK frame
   long long last_trusted_step = 0;

@@ -595,6 +595,32 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     result.covariance = best_m4.summary.covariance_unit_px * sigma * sigma;
   }
   const double ratio = distinct.size() > 1 ? distinct[1]->first.support_px / best.support_px : 0.0;
+  // The final winner's own symmetric copies.
+  double symmetric_ratio = 0;
+  std::optional<PoseHypothesis> symmetric_copy;
+  for (const StructureSymmetry& sym : symmetries_) {
+    std::vector<Rigid3> moves = {sym.world_from_world};
+    if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
+    for (const Rigid3& S : moves) {
+      const M4Outcome e = RefineM4(ev, S * best.world_from_cam, m4);
+      if (!e.valid || best.support_px <= 0) continue;
+      const Rigid3 pose = e.cam_from_world.Inverse();
+      if (!(PositionDistance(pose, best.world_from_cam) > options_.distinct_distance_m ||
+            RotationDistanceDeg(pose, best.world_from_cam) > options_.distinct_angle_deg)) {
+        continue;
+      }
+      if (e.support_px / best.support_px > symmetric_ratio) {
+        symmetric_ratio = e.support_px / best.support_px;
+        symmetric_copy = PoseHypothesis{};
+        symmetric_copy->world_from_cam = pose;
+        symmetric_copy->support_px = e.support_px;
+        symmetric_copy->matches = static_cast<int>(e.matches.size());
+        symmetric_copy->mean_error_px = e.summary.mean_error_px;
+        symmetric_copy->coverage = e.coverage;
+        symmetric_copy->visible_length_px = e.visible_length_px;
+      }
+    }
+  }
   const double explained = best_m4.visible_length_px > 0 ? best.support_px / best_m4.visible_length_px : 0.0;
   MotionFilter sigma_of(motion_.model, motion_.up, config_.odometry, config_.constant_velocity);
   const double sp = sigma_of.PositionSigma(result.covariance);
@@ -622,6 +648,21 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
                          PositionDistance(distinct[1]->first.world_from_cam, best.world_from_cam), 100 * ratio) +
                      " of the best's support";
     if (!why.empty()) result.reason += "; and the best: " + why;
+  } else if (symmetric_ratio >= options_.symmetric_ambiguity_ratio) {
+    result.status = RelocalizeStatus::kAmbiguous;
+    result.reason += Fmt("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its support",
+                         PositionDistance(symmetric_copy->world_from_cam, best.world_from_cam),
+                         RotationDistanceDeg(symmetric_copy->world_from_cam, best.world_from_cam),
+                         100 * symmetric_ratio);
+    if (!why.empty()) result.reason += "; and the best: " + why;
+    bool listed = false;
+    for (const PoseHypothesis& h : result.hypotheses) {
+      listed = listed || !(PositionDistance(h.world_from_cam, symmetric_copy->world_from_cam) >
+                               options_.distinct_distance_m ||
+                           RotationDistanceDeg(h.world_from_cam, symmetric_copy->world_from_cam) >
+                               options_.distinct_angle_deg);
+    }
+    if (!listed) result.hypotheses.insert(result.hypotheses.begin() + 1, *symmetric_copy);
   } else if (!why.empty()) {
     result.status = RelocalizeStatus::kFailed;
     result.reason += "best hypothesis not good enough: " + why;

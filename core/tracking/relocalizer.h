@@ -79,6 +79,10 @@ struct RelocalizeOptions {
   double free_time_budget_ms = 2500;
   // The answer.
   double ambiguity_ratio = 0.85;       // a distinct rival with this share of the winner's support
+  // A copy of the winner under one of the model's symmetries with this share
+  // already makes it ambiguous: image support can favour the wrong copy of a
+  // nearly symmetric site, the edges that tell the copies apart being few.
+  double symmetric_ambiguity_ratio = 0.5;
   double distinct_distance_m = 0.15;   // hypotheses farther apart than this or...
   double distinct_angle_deg = 3.0;     // ...this are distinct
   double min_support_ratio = 0.35;     // winner's support / visible length, for OK

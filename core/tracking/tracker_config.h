@@ -97,9 +97,10 @@ struct IntegrityOptions {
   // within the bound.
   double max_position_sigma_m = 0.015;
   double max_rotation_sigma_deg = 0.3;
-  // ...and the image alone must fix the position this well (a weakly
-  // observed image that merely follows the prediction is not OK).
-  double max_image_position_sigma_m = 0.02;
+  // ...and the image alone must fix the position this well: the bound is 4
+  // of its sigmas (a weakly observed image that merely follows the
+  // prediction is not OK).
+  double max_image_position_sigma_m = 0.0125;
   double pixel_sigma_floor = 1.5;
   // Consistency with the odometry (or constant velocity): the estimate's
   // Mahalanobis distance from the prediction must be under the chi-square

@@ -69,17 +69,25 @@ TEST_F(CliAutonomy, TrackRecoversFromAKidnapWithoutReportingAWrongPoseOk) {
   const nlohmann::json report = Track(run, "--init pose");
   const auto& frames = report.at("frames");
   ASSERT_EQ(frames.size(), 36u);
-  int back_after = -1;
+  int back_after = -1, ok_before = 0;
+  bool ok_just_before = false;
   for (size_t i = 0; i < frames.size(); ++i) {
     const auto& f = frames[i];
     const std::string status = f.at("status");
     SCOPED_TRACE("frame " + std::to_string(i + 1) + " " + status + ": " + f.at("reason").get<std::string>());
     if (status == "OK") EXPECT_TRUE(f.at("success").get<bool>()) << "a wrong pose reported OK";
-    if (i < 12) EXPECT_EQ(status, "OK");
+    if (i < 12) {
+      EXPECT_NE(status, "LOST");
+      EXPECT_TRUE(f.at("success").get<bool>());
+      ok_before += status == "OK";
+    }
+    if (i == 11) ok_just_before = status == "OK";
     if (i == 12) EXPECT_NE(status, "OK") << "the carry went unnoticed";
     if (i > 12 && back_after < 0 && status == "OK" && f.at("success").get<bool>()) back_after = int(i) - 11;
     ASSERT_TRUE(f.contains("integrity"));
   }
+  EXPECT_GE(ok_before, 6) << "of 12 before the carry";
+  EXPECT_TRUE(ok_just_before) << "the frame before the carry was not OK: the test shows nothing";
   ASSERT_GT(back_after, 0) << "never right again";
   EXPECT_LE(back_after, 10);
 }

@@ -187,17 +187,32 @@ TEST_F(LocalizerTest, M3PathFindsThePoseFromABadPrediction) {
   EXPECT_LT(RErr(r.world_from_cam, moved), kMaxR);
 }
 
+// These scenes (boxes 3-6.5 m away, few edges) fix the position to about
+// 1.3 cm alone, at the edge of the default OK bound; the tests below are
+// about bad input, not that bound.
+TrackerConfig LooserImageSigma() {
+  TrackerConfig config;
+  config.integrity.max_image_position_sigma_m = 0.02;
+  return config;
+}
+
 TEST_F(LocalizerTest, BadImagesGiveAStatusAndTrackingGoesOn) {
-  Localizer loc = Make();
+  Localizer loc = Make(LooserImageSigma());
   const auto truth = Trajectory(8);
   loc.Reset(truth[0]);
   ASSERT_NE(loc.Step(Render(*model_, camera_, truth[0]), Odometry::Absolute(truth[0])).status, TrackStatus::kLost);
-  // The second frame fuses the image with the odometry's prediction: OK.
-  const StepResult first = loc.Step(Render(*model_, camera_, truth[1]), Odometry::Absolute(truth[1]));
+  // The next frames fuse the image with the odometry's prediction: OK within
+  // three (OK needs two frames in a row that pass, and a tight image sigma).
+  StepResult first;
+  size_t k = 1;
+  for (; k < 4; ++k) {
+    first = loc.Step(Render(*model_, camera_, truth[k]), Odometry::Absolute(truth[k]));
+    if (first.status == TrackStatus::kOk) break;
+  }
   ASSERT_EQ(first.status, TrackStatus::kOk) << first.reason;
 
   const StepResult black =
-      loc.Step(cv::Mat::zeros(480, 640, CV_8UC1), Odometry::Absolute(truth[1]));
+      loc.Step(cv::Mat::zeros(480, 640, CV_8UC1), Odometry::Absolute(truth[k]));
   EXPECT_EQ(black.status, TrackStatus::kLost);
   EXPECT_NE(black.reason.find("segments"), std::string::npos) << black.reason;
   // LOST reports the last trusted pose and its age, never an extrapolation.
@@ -207,16 +222,16 @@ TEST_F(LocalizerTest, BadImagesGiveAStatusAndTrackingGoesOn) {
   EXPECT_EQ(black.last_trusted_age_frames, 1);
 
   const StepResult flat =
-      loc.Step(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), Odometry::Absolute(truth[2]));
+      loc.Step(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), Odometry::Absolute(truth[k + 1]));
   EXPECT_EQ(flat.status, TrackStatus::kLost);
 
   const StepResult small =
-      loc.Step(cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)), Odometry::Absolute(truth[3]));
+      loc.Step(cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)), Odometry::Absolute(truth[k + 2]));
   EXPECT_EQ(small.status, TrackStatus::kLost);
   EXPECT_NE(small.reason.find("320x240"), std::string::npos) << small.reason;
   EXPECT_NE(small.reason.find("640x480"), std::string::npos) << small.reason;
 
-  const StepResult empty = loc.Step(cv::Mat(), Odometry::Absolute(truth[4]));
+  const StepResult empty = loc.Step(cv::Mat(), Odometry::Absolute(truth[k + 3]));
   EXPECT_EQ(empty.status, TrackStatus::kLost);
   EXPECT_NE(empty.reason.find("empty"), std::string::npos);
   EXPECT_EQ(loc.state().consecutive_lost, 4);
@@ -225,17 +240,17 @@ TEST_F(LocalizerTest, BadImagesGiveAStatusAndTrackingGoesOn) {
 
   // Back to a real image (in colour this time): recovered.
   cv::Mat colour;
-  cv::cvtColor(Render(*model_, camera_, truth[5]), colour, cv::COLOR_GRAY2BGR);
-  const StepResult back = loc.Step(colour, Odometry::Absolute(truth[5]));
+  cv::cvtColor(Render(*model_, camera_, truth[k + 4]), colour, cv::COLOR_GRAY2BGR);
+  const StepResult back = loc.Step(colour, Odometry::Absolute(truth[k + 4]));
   SCOPED_TRACE(back.reason);
   EXPECT_NE(back.status, TrackStatus::kLost);
-  EXPECT_LT(TErr(back.world_from_cam, truth[5]), kMaxT);
+  EXPECT_LT(TErr(back.world_from_cam, truth[k + 4]), kMaxT);
   EXPECT_EQ(loc.state().consecutive_lost, 0);
 }
 
 TEST_F(LocalizerTest, NanOdometryIsReportedAndIgnored) {
-  Localizer loc = Make();
-  const auto truth = Trajectory(4);
+  Localizer loc = Make(LooserImageSigma());
+  const auto truth = Trajectory(6);
   loc.Reset(truth[0]);
   loc.Step(Render(*model_, camera_, truth[0]), Odometry::Absolute(truth[0]));
   Rigid3 nan_pose;
@@ -245,12 +260,15 @@ TEST_F(LocalizerTest, NanOdometryIsReportedAndIgnored) {
   EXPECT_NE(r.reason.find("odometry"), std::string::npos) << r.reason;
   EXPECT_TRUE(r.world_from_cam.IsFinite());
   EXPECT_LT(TErr(r.world_from_cam, truth[1]), kMaxT);
-  // The next frames with good odometry are tracked again.
-  for (int i = 2; i < 4; ++i) {
-    const StepResult n = loc.Step(Render(*model_, camera_, truth[i]), Odometry::Absolute(truth[i]));
-    EXPECT_EQ(n.status, TrackStatus::kOk) << n.reason;
+  // The next frames with good odometry are tracked again, and OK again
+  // (after a frame that was not, OK needs two in a row that pass).
+  StepResult n;
+  for (int i = 2; i < 6; ++i) {
+    n = loc.Step(Render(*model_, camera_, truth[i]), Odometry::Absolute(truth[i]));
+    EXPECT_NE(n.status, TrackStatus::kLost) << n.reason;
     EXPECT_LT(TErr(n.world_from_cam, truth[i]), kMaxT);
   }
+  EXPECT_EQ(n.status, TrackStatus::kOk) << n.reason;
 }
 
 TEST_F(LocalizerTest, ModelEdgeBehindTheCamera) {

@@ -98,18 +98,26 @@ TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
   const SimulatedRun run("airlock", options);
   auto localizer = run.MakeLocalizer();
   localizer->Reset(run.sequence().initial_world_from_cam.value());
-  int first_right_after = -1;
+  int first_right_after = -1, ok_before = 0;
+  bool ok_just_before = false;
   for (size_t i = 0; i < run.size(); ++i) {
     const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
     SCOPED_TRACE(Describe(r, i));
     const bool right = run.Right(r.world_from_cam, i);
     if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
-    if (i < 15) EXPECT_EQ(r.status, TrackStatus::kOk);
+    if (i < 15) {
+      EXPECT_NE(r.status, TrackStatus::kLost);
+      EXPECT_TRUE(right);
+      ok_before += r.status == TrackStatus::kOk;
+    }
+    if (i == 14) ok_just_before = r.status == TrackStatus::kOk;
     if (i == 15) EXPECT_NE(r.status, TrackStatus::kOk) << "the carry went unnoticed";
     if (i > 15 && first_right_after < 0 && r.status == TrackStatus::kOk && right) {
       first_right_after = static_cast<int>(i) - 14;
     }
   }
+  EXPECT_GE(ok_before, 10) << "of 15 before the carry";
+  EXPECT_TRUE(ok_just_before) << "the frame before the carry was not OK: the test shows nothing";
   ASSERT_GT(first_right_after, 0) << "never OK again";
   EXPECT_LE(first_right_after, 10);
 }
