@@ -10,6 +10,10 @@
 //   BM_Step/<strategy>  Localizer::Step, strategy "prediction-first" (default)
 //                   or "m3" (the paper's M3 at every step); counters give the
 //                   median and 95th percentile of the step's own stage times.
+//   BM_Step/prediction-first/no-integrity  the same with integrity.enabled
+//                   false: the difference is what the checks cost (issue 10:
+//                   <= 0.5 ms); Google Benchmark interleaves nothing, so
+//                   compare the two from one run (--benchmark_repetitions).
 //
 // BM_StepTwoThreads runs two localizers at once, one per thread, and
 // reports frames/s over both (items_per_second, wall clock): what the tracker
@@ -224,10 +228,11 @@ void BM_M4Match(benchmark::State& state) {
 
 // One Step per iteration, cycling over frames 2..N, each from the state the
 // reference pass had before it.
-void BM_Step(benchmark::State& state, const std::string& strategy) {
+void BM_Step(benchmark::State& state, const std::string& strategy, bool integrity = true) {
   const Fixture& f = *g_fixture;
   TrackerConfig config;
   config.strategy = strategy;
+  config.integrity.enabled = integrity;
   Localizer localizer(f.model, f.seq.camera, config, f.motion);
   std::vector<double> detect, m3, m4, total;
   double matched = 0, error_px = 0;
@@ -290,6 +295,9 @@ int main(int argc, char** argv) {
                                  [strategy](benchmark::State& s) { ulysse::BM_Step(s, strategy); })
         ->Unit(benchmark::kMillisecond);
   }
+  benchmark::RegisterBenchmark("BM_Step/prediction-first/no-integrity",
+                               [](benchmark::State& s) { ulysse::BM_Step(s, "prediction-first", false); })
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_StepTwoThreads/prediction-first",
                                [](benchmark::State& s) { ulysse::BM_Step(s, "prediction-first"); })
       ->Unit(benchmark::kMillisecond)
