@@ -75,14 +75,18 @@ TEST_F(CliAutonomy, TrackRecoversFromAKidnapWithoutReportingAWrongPoseOk) {
     const auto& f = frames[i];
     const std::string status = f.at("status");
     SCOPED_TRACE("frame " + std::to_string(i + 1) + " " + status + ": " + f.at("reason").get<std::string>());
-    if (status == "OK") EXPECT_TRUE(f.at("success").get<bool>()) << "a wrong pose reported OK";
+    if (status == "OK") {
+      EXPECT_TRUE(f.at("success").get<bool>()) << "a wrong pose reported OK";
+    }
     if (i < 12) {
       EXPECT_NE(status, "LOST");
       EXPECT_TRUE(f.at("success").get<bool>());
       ok_before += status == "OK";
     }
     if (i == 11) ok_just_before = status == "OK";
-    if (i == 12) EXPECT_NE(status, "OK") << "the carry went unnoticed";
+    if (i == 12) {
+      EXPECT_NE(status, "OK") << "the carry went unnoticed";
+    }
     if (i > 12 && back_after < 0 && status == "OK" && f.at("success").get<bool>()) back_after = int(i) - 11;
     ASSERT_TRUE(f.contains("integrity"));
   }

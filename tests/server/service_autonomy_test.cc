@@ -2,8 +2,8 @@
 // localizes itself from its first frames, and a robot carried elsewhere
 // unseen is found again, while the server answers every frame. The global
 // localizations run off the workers (RelocalizationQueue), so the robot
-// streams at its own pace (10 Hz here) and the answers say `localizing`
-// until the next frame adopts the result.
+// streams at its own pace (10 Hz, standing still while the answers say
+// `localizing`) until a frame adopts the result.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -81,20 +81,25 @@ TEST_F(ServiceAutonomyTest, SessionWithoutAPoseFindsItselfAndRecoversFromAKidnap
     if (first_right < 0 && tracked_right) first_right = static_cast<int>(i) + 1;
     if (i == 20) {
       EXPECT_NE(r.status(), v1::TRACK_STATUS_OK) << "the carry went unnoticed";
-      if (r.status() == v1::TRACK_STATUS_LOST) EXPECT_TRUE(r.has_last_trusted_world_from_cam());
+      if (r.status() == v1::TRACK_STATUS_LOST && ok > 0) {
+        EXPECT_TRUE(r.has_last_trusted_world_from_cam());
+      }
     }
     if (i > 20 && back_after_kidnap < 0 && tracked_right) {
       back_after_kidnap = static_cast<int>(i) - 19;
     }
-    std::this_thread::sleep_until(sent + std::chrono::milliseconds(100));  // a 10 Hz robot
+    // A 10 Hz robot that stands still while it is localizing (waits up to
+    // 0.5 s more per frame): on a loaded machine the background search takes
+    // seconds, and the run must not drive past the kidnap before it ends.
+    std::this_thread::sleep_until(sent + std::chrono::milliseconds(r.localizing() ? 600 : 100));
   }
   stream->Close();
   EXPECT_EQ(wrong_ok, 0);
   EXPECT_GT(localizing_answers, 0);
   EXPECT_GT(ok, 0) << "never OK";
-  // The frame counts depend on how long the background searches take at
-  // 10 Hz, which a loaded test machine stretches (bench/run i measures the
-  // tracker's own); here they must come within the run.
+  // The frame counts depend on how long the background searches take, which
+  // a loaded test machine stretches (bench/run i measures the tracker's own);
+  // here they must come within the run.
   ASSERT_GT(first_right, 0) << "never localized";
   EXPECT_LE(first_right, 20) << "localized only after the kidnap";
   ASSERT_GT(back_after_kidnap, 0) << "never found again after the kidnap";

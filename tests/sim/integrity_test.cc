@@ -37,8 +37,12 @@ TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
     if (i == 7) odometry.pose = side * odometry.pose;
     const StepResult r = localizer->Step(run.Image(i), odometry, run.sequence().frames[i].timestamp);
     SCOPED_TRACE(Describe(r, i));
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
-    if (i < 7) EXPECT_EQ(r.status, TrackStatus::kOk);
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    }
+    if (i < 7) {
+      EXPECT_EQ(r.status, TrackStatus::kOk);
+    }
     if (i == 7) {
       EXPECT_NE(r.status, TrackStatus::kOk);
       EXPECT_NE(r.reason.find("inconsistent with the odometry"), std::string::npos);
@@ -47,7 +51,9 @@ TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
       EXPECT_NE(IntegrityText(r.integrity).find("refused"), std::string::npos);
     }
     if (i > 7 && r.status != TrackStatus::kOk) ++not_ok_after_jump;
-    if (i == run.size() - 1) EXPECT_EQ(r.status, TrackStatus::kOk) << "the track did not recover";
+    if (i == run.size() - 1) {
+      EXPECT_EQ(r.status, TrackStatus::kOk) << "the track did not recover";
+    }
   }
   // Frame 9's odometry step (back from the side) is just as wrong.
   EXPECT_LE(not_ok_after_jump, 3);
@@ -104,14 +110,18 @@ TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
     const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
     SCOPED_TRACE(Describe(r, i));
     const bool right = run.Right(r.world_from_cam, i);
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(right) << "a wrong pose reported OK";
+    }
     if (i < 15) {
       EXPECT_NE(r.status, TrackStatus::kLost);
       EXPECT_TRUE(right);
       ok_before += r.status == TrackStatus::kOk;
     }
     if (i == 14) ok_just_before = r.status == TrackStatus::kOk;
-    if (i == 15) EXPECT_NE(r.status, TrackStatus::kOk) << "the carry went unnoticed";
+    if (i == 15) {
+      EXPECT_NE(r.status, TrackStatus::kOk) << "the carry went unnoticed";
+    }
     if (i > 15 && first_right_after < 0 && r.status == TrackStatus::kOk && right) {
       first_right_after = static_cast<int>(i) - 14;
     }
@@ -156,7 +166,9 @@ TEST(Ambiguity, WarehouseNeverReportsAWrongPoseOk) {
     for (size_t i = 0; i < run.size(); ++i) {
       const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
       SCOPED_TRACE(Describe(r, i));
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
       if (r.status != TrackStatus::kLost && run.Right(r.world_from_cam, i)) ++right;
       if (global && i == 0) {
         EXPECT_NE(r.status, TrackStatus::kOk);
@@ -165,7 +177,9 @@ TEST(Ambiguity, WarehouseNeverReportsAWrongPoseOk) {
         EXPECT_GE(r.relocalization->hypotheses.size(), 2u);
       }
     }
-    if (!global) EXPECT_GE(right, 27) << "of " << run.size();
+    if (!global) {
+      EXPECT_GE(right, 27) << "of " << run.size();
+    }
   }
 }
 
