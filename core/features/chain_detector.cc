@@ -2,10 +2,8 @@
 
 #include <cmath>
 
+#include "core/features/detection_scratch.h"
 #include "core/features/detector_util.h"
-#include "core/features/edge_chains.h"
-#include "core/features/edge_points.h"
-#include "core/features/polyline_fit.h"
 
 namespace ulysse {
 namespace {
@@ -15,28 +13,39 @@ class ChainDetector : public SegmentDetector {
   explicit ChainDetector(const DetectorOptions& options) : options_(options) {}
 
   std::vector<Segment> Detect(const cv::Mat& image) const override {
+    DetectionScratch scratch;
     std::vector<Segment> segments;
-    const cv::Mat gray = ToGray(image);
-    if (gray.empty() || gray.rows < 3 || gray.cols < 3) return segments;
-    EdgePoints points;
-    if (!DetectEdgePoints(gray, options_, &points)) return segments;
+    DetectInto(image, &scratch, &segments);
+    return segments;
+  }
+
+  void DetectInto(const cv::Mat& image, DetectionScratch* scratch, std::vector<Segment>* segments) const override {
+    segments->clear();
+    const cv::Mat gray = ToGray(image, &scratch->gray);
+    if (gray.empty() || gray.rows < 3 || gray.cols < 3) return;
+    EdgePoints& points = scratch->points;
+    if (!DetectEdgePoints(gray, options_, &scratch->edge_buffers, &points)) return;
     // A curve shorter than the shortest wanted segment cannot give one.
     const int min_pixels = std::max(2, static_cast<int>(std::floor(options_.min_length_px)));
-    const auto curves = ChainEdgePixels(points.edges, min_pixels);
-    std::vector<Vector2> subpixel;
-    for (const auto& curve : curves) {
+    const EdgeCurves& curves = scratch->curves;
+    ChainEdgePixels(points.edges, min_pixels, &scratch->chains, &scratch->curves);
+    std::vector<Vector2>& subpixel = scratch->subpixel;
+    for (int k = 0; k < curves.size(); ++k) {
+      const int begin = curves.begin(k), end = curves.end(k);
       subpixel.clear();
-      for (const auto& q : curve) subpixel.push_back(SubpixelEdgePoint(points, q.x, q.y));
-      const bool closed = curve.size() > 3 && std::abs(curve.front().x - curve.back().x) <= 1 &&
-                          std::abs(curve.front().y - curve.back().y) <= 1;
-      const auto pieces = SplitAndMerge(&subpixel, options_.split_tolerance_px, closed);
-      for (const auto& [first, last] : pieces) {
+      for (int i = begin; i < end; ++i) {
+        subpixel.push_back(SubpixelEdgePoint(points, curves.points[i].x, curves.points[i].y));
+      }
+      const cv::Point& front = curves.points[begin];
+      const cv::Point& back = curves.points[end - 1];
+      const bool closed = end - begin > 3 && std::abs(front.x - back.x) <= 1 && std::abs(front.y - back.y) <= 1;
+      SplitAndMerge(&subpixel, options_.split_tolerance_px, closed, &scratch->split, &scratch->pieces);
+      for (const auto& [first, last] : scratch->pieces) {
         if (last - first + 1 < min_pixels / 2 + 2) continue;  // too few pixels to be long enough
-        segments.push_back(FitSegment(subpixel, first, last, kInlierPx));
+        segments->push_back(FitSegment(subpixel, first, last, kInlierPx));
       }
     }
-    FinishSegments(gray, options_.min_length_px, &segments);
-    return segments;
+    FinishSegments(gray, options_.min_length_px, segments);
   }
 
  private:

@@ -1,10 +1,14 @@
-// MakeDetector: the detectors by name.
+// MakeDetector: the detectors by name; the default DetectInto.
 #include "core/features/detector.h"
 
 #include "core/features/chain_detector.h"
 #include "core/features/opencv_detectors.h"
 
 namespace ulysse {
+
+void SegmentDetector::DetectInto(const cv::Mat& gray, DetectionScratch*, std::vector<Segment>* segments) const {
+  *segments = Detect(gray);
+}
 
 std::vector<std::string> DetectorNames() { return {"chain", "lsd", "edlines", "fld"}; }
 

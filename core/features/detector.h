@@ -34,12 +34,20 @@ struct DetectorOptions {
   double deriche_omega = 1.0;
 };
 
+struct DetectionScratch;  // detection_scratch.h
+
 class SegmentDetector {
  public:
   virtual ~SegmentDetector() = default;
   // `gray` is CV_8UC1. Never throws on image content; an empty or wrong-type
   // image gives no segments.
   virtual std::vector<Segment> Detect(const cv::Mat& gray) const = 0;
+  // The same segments into *segments (replaced), in the buffers of *scratch,
+  // which the caller keeps for its next image: "chain" with Canny edges then
+  // allocates no image-sized memory once the scratch has seen an image of
+  // that size. The OpenCV detectors (and Deriche gradients) still allocate
+  // inside OpenCV. A scratch serves one call at a time.
+  virtual void DetectInto(const cv::Mat& gray, DetectionScratch* scratch, std::vector<Segment>* segments) const;
 };
 
 // Names accepted by MakeDetector.

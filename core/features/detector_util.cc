@@ -9,13 +9,13 @@
 
 namespace ulysse {
 
-cv::Mat ToGray(const cv::Mat& image) {
+cv::Mat ToGray(const cv::Mat& image, cv::Mat* converted) {
   if (image.empty() || image.dims != 2) return {};
   if (image.type() == CV_8UC1) return image;
   if (image.type() == CV_8UC3) {
     cv::Mat gray;
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    return gray;
+    cv::cvtColor(image, converted ? *converted : gray, cv::COLOR_BGR2GRAY);
+    return converted ? *converted : gray;
   }
   return {};
 }

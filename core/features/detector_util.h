@@ -9,9 +9,10 @@
 
 namespace ulysse {
 
-// CV_8UC1 as is (no copy), CV_8UC3 (BGR) converted to gray; anything else or an
-// empty image gives an empty Mat (the detectors then return no segments).
-cv::Mat ToGray(const cv::Mat& image);
+// CV_8UC1 as is (no copy), CV_8UC3 (BGR) converted to gray (into *converted
+// when given, a buffer the caller reuses); anything else or an empty image
+// gives an empty Mat (the detectors then return no segments).
+cv::Mat ToGray(const cv::Mat& image, cv::Mat* converted = nullptr);
 
 // Segment from endpoints (geometry filled, gradients not yet).
 Segment MakeSegment(const Vector2& p1, const Vector2& p2);

@@ -11,16 +11,18 @@ enum : uint8_t { kBackground = 0, kFree = 1, kVisited = 2, kBlocked = 3 };
 
 }  // namespace
 
-std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int min_pixels) {
-  std::vector<std::vector<cv::Point>> curves;
-  if (edges.empty() || edges.type() != CV_8UC1) return curves;
+void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch, EdgeCurves* curves) {
+  curves->points.clear();
+  curves->starts.clear();
+  if (edges.empty() || edges.type() != CV_8UC1) return;
   // One pixel of background all around: neighbour access needs no bounds checks.
   const int w = edges.cols + 2, h = edges.rows + 2;
-  std::vector<uint8_t> state(static_cast<size_t>(w) * h, kBackground);
+  std::vector<uint8_t>& state = scratch->state;
+  state.assign(static_cast<size_t>(w) * h, kBackground);
   // Edge pixels are a few percent of the image: list them (in raster order)
   // in the one pass over it, and visit only them afterwards.
-  std::vector<int> pixels;
-  pixels.reserve(static_cast<size_t>(edges.total() / 16));
+  std::vector<int>& pixels = scratch->pixels;
+  pixels.clear();
   for (int y = 0; y < edges.rows; ++y) {
     const uchar* row = edges.ptr<uchar>(y);
     const int base = (y + 1) * w + 1;
@@ -51,7 +53,8 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
   // pixel by pixel instead of cutting their corners and orphaning them.
   const int walk[8] = {1, -1, w, -w, w + 1, w - 1, -w + 1, -w - 1};
 
-  std::vector<int> junctions;
+  std::vector<int>& junctions = scratch->junctions;
+  junctions.clear();
   for (int i : pixels) {
     int crossings = 0;
     bool a = state[i + ring[7]] != kBackground;
@@ -75,7 +78,8 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
     }
     return -1;
   };
-  std::vector<int> forward, backward;
+  std::vector<int>& forward = scratch->forward;
+  std::vector<int>& backward = scratch->backward;
   for (int start : pixels) {
     if (state[start] != kFree) continue;
     state[start] = kVisited;
@@ -90,14 +94,11 @@ std::vector<std::vector<cv::Point>> ChainEdgePixels(const cv::Mat& edges, int mi
       backward.push_back(j);
     }
     if (static_cast<int>(forward.size() + backward.size()) < min_pixels) continue;
-    std::vector<cv::Point> curve;
-    curve.reserve(forward.size() + backward.size());
+    curves->starts.push_back(static_cast<int>(curves->points.size()));
     for (auto it = backward.rbegin(); it != backward.rend(); ++it)
-      curve.emplace_back(*it % w - 1, *it / w - 1);
-    for (int j : forward) curve.emplace_back(j % w - 1, j / w - 1);
-    curves.push_back(std::move(curve));
+      curves->points.emplace_back(*it % w - 1, *it / w - 1);
+    for (int j : forward) curves->points.emplace_back(j % w - 1, j / w - 1);
   }
-  return curves;
 }
 
 }  // namespace ulysse

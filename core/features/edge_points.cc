@@ -42,22 +42,25 @@ inline double Magnitude(const EdgePoints& p, int x, int y) {
 
 }  // namespace
 
-bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePoints* out) {
+bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePointBuffers* buffers,
+                      EdgePoints* out) {
   if (options.edge_operator == "canny") {
-    // A fresh Mat: blurring into one sharing `gray`'s buffer would alter the caller's image.
-    cv::Mat smooth;
+    // The buffer never takes `gray` itself: blurring the next image into it
+    // would then alter this caller's image.
+    const cv::Mat* smooth = &gray;
     if (options.blur_sigma > 0) {
-      cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.blur_sigma, 0, cv::BORDER_REPLICATE);
-    } else {
-      smooth = gray;
+      cv::GaussianBlur(gray, buffers->smooth, cv::Size(0, 0), options.blur_sigma, 0, cv::BORDER_REPLICATE);
+      smooth = &buffers->smooth;
     }
-    cv::Sobel(smooth, out->dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
-    cv::Sobel(smooth, out->dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Sobel(*smooth, out->dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Sobel(*smooth, out->dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
   } else if (options.edge_operator == "deriche") {
     // The recursive filters see zeros beyond the image, i.e. a step at each
     // border: filter a replicate-padded copy, keep the inside.
     const int pad = std::clamp(static_cast<int>(std::ceil(8.0 / std::max(options.deriche_alpha, 0.1))), 4, 64);
-    cv::Mat padded, fx, fy;
+    cv::Mat& padded = buffers->padded;
+    cv::Mat& fx = buffers->fx;
+    cv::Mat& fy = buffers->fy;
     cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
     cv::ximgproc::GradientDericheX(padded, fx, options.deriche_alpha, options.deriche_omega);
     cv::ximgproc::GradientDericheY(padded, fy, options.deriche_alpha, options.deriche_omega);
@@ -68,7 +71,7 @@ bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgeP
   } else {
     return false;
   }
-  cv::Canny(out->dx, out->dy, out->edges, options.canny_low, options.canny_high, /*L2gradient=*/true);
+  CannyFromDerivatives(out->dx, out->dy, options.canny_low, options.canny_high, &buffers->canny, &out->edges);
   return true;
 }
 

@@ -42,11 +42,15 @@ double ChordDistance(const Vector2& a, const Vector2& b, const Vector2& q) {
   return std::abs(d.x() * (q.y() - a.y()) - d.y() * (q.x() - a.x())) / len;
 }
 
-std::vector<std::pair<int, int>> SplitMergeOpen(const std::vector<Vector2>& p, double tolerance) {
-  std::vector<std::pair<int, int>> pieces;
-  if (p.size() < 2) return pieces;
+void SplitMergeOpen(const std::vector<Vector2>& p, double tolerance, SplitScratch* scratch,
+                    std::vector<std::pair<int, int>>* merged) {
+  merged->clear();
+  if (p.size() < 2) return;
   // Split, depth first with an explicit stack, left pieces first so the output is ordered.
-  std::vector<std::pair<int, int>> stack{{0, static_cast<int>(p.size()) - 1}};
+  std::vector<std::pair<int, int>>& stack = scratch->stack;
+  std::vector<std::pair<int, int>>& pieces = scratch->split;
+  stack.assign(1, {0, static_cast<int>(p.size()) - 1});
+  pieces.clear();
   while (!stack.empty()) {
     const auto [i, j] = stack.back();
     stack.pop_back();
@@ -65,18 +69,16 @@ std::vector<std::pair<int, int>> SplitMergeOpen(const std::vector<Vector2>& p, d
   }
   // Merge: the chord test over-splits slightly curved or noisy runs; keep the
   // union of two neighbours when a fitted line still holds all their points.
-  std::vector<std::pair<int, int>> merged;
   for (const auto& piece : pieces) {
-    if (!merged.empty()) {
-      LineFit fit = FitLine(p, merged.back().first, piece.second);
+    if (!merged->empty()) {
+      LineFit fit = FitLine(p, merged->back().first, piece.second);
       if (fit.max_residual <= tolerance) {
-        merged.back().second = piece.second;
+        merged->back().second = piece.second;
         continue;
       }
     }
-    merged.push_back(piece);
+    merged->push_back(piece);
   }
-  return merged;
 }
 
 }  // namespace
@@ -87,31 +89,31 @@ LineFit FitLine(const std::vector<Vector2>& points, int first, int last) {
   return fit;
 }
 
-std::vector<std::pair<int, int>> SplitAndMerge(std::vector<Vector2>* points, double tolerance,
-                                               bool closed) {
-  auto pieces = SplitMergeOpen(*points, tolerance);
-  if (!closed || pieces.size() < 2) return pieces;
+void SplitAndMerge(std::vector<Vector2>* points, double tolerance, bool closed, SplitScratch* scratch,
+                   std::vector<std::pair<int, int>>* pieces) {
+  SplitMergeOpen(*points, tolerance, scratch, pieces);
+  if (!closed || pieces->size() < 2) return;
   // The start of a closed curve is arbitrary: if the last and first pieces are
   // one straight run, restart the curve at a break point and do it again.
-  std::vector<Vector2> run(points->begin() + pieces.back().first, points->end());
-  run.insert(run.end(), points->begin(), points->begin() + pieces.front().second + 1);
-  if (FitLine(run, 0, static_cast<int>(run.size()) - 1).max_residual > tolerance) return pieces;
-  std::rotate(points->begin(), points->begin() + pieces.front().second, points->end());
-  return SplitMergeOpen(*points, tolerance);
+  std::vector<Vector2>& run = scratch->run;
+  run.assign(points->begin() + pieces->back().first, points->end());
+  run.insert(run.end(), points->begin(), points->begin() + pieces->front().second + 1);
+  if (FitLine(run, 0, static_cast<int>(run.size()) - 1).max_residual > tolerance) return;
+  std::rotate(points->begin(), points->begin() + pieces->front().second, points->end());
+  SplitMergeOpen(*points, tolerance, scratch, pieces);
 }
 
 Segment FitSegment(const std::vector<Vector2>& p, int first, int last, double inlier_px) {
   LineFit fit = FitLine(p, first, last);
-  auto residual = [&](int i) {
-    return std::abs(Vector2(-fit.direction.y(), fit.direction.x()).dot(p[i] - fit.centroid));
-  };
-  std::vector<char> inlier(last - first + 1);
-  for (int i = first; i <= last; ++i) inlier[i - first] = residual(i) <= inlier_px;
+  // Measured against the first fit, also while `fit` takes the refit.
+  const LineFit first_fit = fit;
+  const Vector2 normal(-first_fit.direction.y(), first_fit.direction.x());
+  auto inlier = [&](int i) { return std::abs(normal.dot(p[i] - first_fit.centroid)) <= inlier_px; };
   LineFit refit;
-  if (FitSubset(p, first, last, [&](int i) { return inlier[i - first] != 0; }, &refit)) fit = refit;
+  if (FitSubset(p, first, last, inlier, &refit)) fit = refit;
   int a = first, b = last;
-  while (a < b && !inlier[a - first]) ++a;
-  while (b > a && !inlier[b - first]) --b;
+  while (a < b && !inlier(a)) ++a;
+  while (b > a && !inlier(b)) --b;
   const Vector2 p1 = fit.centroid + fit.direction.dot(p[a] - fit.centroid) * fit.direction;
   const Vector2 p2 = fit.centroid + fit.direction.dot(p[b] - fit.centroid) * fit.direction;
   return MakeSegment(p1, p2);

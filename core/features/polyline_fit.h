@@ -18,13 +18,19 @@ struct LineFit {
 // Total least squares line through points[first..last] (inclusive, >= 2 points).
 LineFit FitLine(const std::vector<Vector2>& points, int first, int last);
 
+// Work buffers of SplitAndMerge, kept by the caller from one curve to the next.
+struct SplitScratch {
+  std::vector<std::pair<int, int>> stack, split;
+  std::vector<Vector2> run;
+};
+
 // Pieces [first, last] (inclusive; adjacent pieces share their break point) such
 // that every point is within `tolerance` of its piece: split at the farthest
 // point from the chord, then merge neighbours whose union still fits a line.
 // A closed curve (`closed`: its ends are neighbours) may be rotated in place so
-// that no straight piece straddles its start.
-std::vector<std::pair<int, int>> SplitAndMerge(std::vector<Vector2>* points, double tolerance,
-                                               bool closed);
+// that no straight piece straddles its start. *pieces is replaced.
+void SplitAndMerge(std::vector<Vector2>* points, double tolerance, bool closed, SplitScratch* scratch,
+                   std::vector<std::pair<int, int>>* pieces);
 
 // Segment of points[first..last]: TLS line refitted on the points within
 // `inlier_px` of a first fit (rounded corners and stray pixels do not bend it),

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/base/stopwatch.h"
+#include "core/features/frame_segments.h"
 #include "core/tracking/m3_search.h"
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
@@ -215,16 +216,9 @@ void Localizer::SetCameraLevel(const CameraLevel& level) {
   relocalizer_.reset();
 }
 
-std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray) const {
-  std::vector<Segment> segments = detector_->Detect(gray);
-  MeasureGradients(gray, &segments);
-  if (camera_.HasDistortion()) {
-    for (Segment& s : segments) {
-      s.p1 = camera_.Undistort(s.p1);
-      s.p2 = camera_.Undistort(s.p2);
-      UpdateGeometry(&s);
-    }
-  }
+std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray, DetectionScratch* scratch) const {
+  std::vector<Segment> segments;
+  DetectFrameSegments(*detector_, camera_, gray, scratch, &segments);
   return segments;
 }
 
@@ -253,7 +247,8 @@ RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
     return r;
   }
   const Clock::time_point t0 = Clock::now();
-  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray), {}};
+  DetectionScratch scratch;  // a const call: not Step's buffers
+  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray, &scratch), {}};
   r = GetRelocalizer()->Run(evidence);
   r.time_ms = MsSince(t0);
   return r;
@@ -404,7 +399,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 
   // --- Detection --------------------------------------------------------
   const Clock::time_point t_detect = Clock::now();
-  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray), {}};
+  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray, &detection_scratch_), {}};
   result.segments = static_cast<int>(evidence.segments.size());
   result.times.detect_ms = MsSince(t_detect);
   if (evidence.segments.size() < 3) {

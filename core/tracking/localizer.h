@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/features/detection_scratch.h"
 #include "core/features/detector.h"
 #include "core/features/segment.h"
 #include "core/geometry/attitude.h"
@@ -195,7 +196,7 @@ class Localizer {
   const std::vector<StructureSymmetry>& symmetries() const { return symmetries_; }
 
  private:
-  std::vector<Segment> DetectSegments(const cv::Mat& gray) const;
+  std::vector<Segment> DetectSegments(const cv::Mat& gray, DetectionScratch* scratch) const;
   Matrix6 ResetCovariance() const;  // of a given pose (integrity.reset_*_sigma)
   std::shared_ptr<const Relocalizer> GetRelocalizer() const;
 
@@ -209,6 +210,7 @@ class Localizer {
   std::vector<StructureSymmetry> symmetries_;
   std::shared_ptr<const SegmentDetector> detector_;  // null when the config names none known
   std::string detector_error_;
+  DetectionScratch detection_scratch_;  // Step's: no image-sized allocation per frame
   mutable std::shared_ptr<const Relocalizer> relocalizer_;  // built on first use
   std::optional<RelocalizationRequest> pending_request_;
 };

@@ -1,0 +1,116 @@
+#include "core/features/canny.h"
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+namespace ulysse {
+namespace {
+
+enum : uint8_t { kMaybe = 0, kNot = 1, kEdge = 2 };
+
+}  // namespace
+
+void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
+                          CannyScratch* scratch, cv::Mat* edges) {
+  const int rows = dx.rows, cols = dx.cols;
+  edges->create(rows, cols, CV_8UC1);
+  // Squared thresholds compared with squared magnitudes, rounded as cv::Canny does.
+  double low_sq = std::min(32767.0, low_threshold), high_sq = std::min(32767.0, high_threshold);
+  if (low_sq > high_sq) std::swap(low_sq, high_sq);
+  if (low_sq > 0) low_sq *= low_sq;
+  if (high_sq > 0) high_sq *= high_sq;
+  const int low = cvFloor(low_sq), high = cvFloor(high_sq);
+
+  const ptrdiff_t mapstep = cols + 2;
+  scratch->map.resize(static_cast<size_t>(mapstep) * (rows + 2));
+  scratch->magnitude.resize(3 * static_cast<size_t>(mapstep));
+  scratch->stack.clear();
+  uint8_t* map = scratch->map.data();
+  std::vector<int>& stack = scratch->stack;
+  std::memset(map, kNot, mapstep);
+  std::memset(map + mapstep * (rows + 1), kNot, mapstep);
+  // Rows above, at and below the one being suppressed.
+  int* mag_rows[3] = {scratch->magnitude.data(), scratch->magnitude.data() + mapstep,
+                      scratch->magnitude.data() + 2 * mapstep};
+  std::memset(mag_rows[0], 0, mapstep * sizeof(int));
+
+  // Sector of the gradient direction, in fixed point: tan(22.5 deg) << 15.
+  constexpr int kShift = 15;
+  constexpr int kTan22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);
+  for (int i = 0; i <= rows; ++i) {
+    int* norm = mag_rows[(i > 0) + 1] + 1;
+    if (i < rows) {
+      const short* gx = dx.ptr<short>(i);
+      const short* gy = dy.ptr<short>(i);
+      for (int j = 0; j < cols; ++j) norm[j] = int(gx[j]) * gx[j] + int(gy[j]) * gy[j];
+      norm[-1] = norm[cols] = 0;
+    } else {
+      std::memset(norm - 1, 0, mapstep * sizeof(int));
+    }
+    if (i == 0) continue;  // the ring needs the row below the first one
+
+    uint8_t* out = map + mapstep * i + 1;
+    out[-1] = out[cols] = kNot;
+    const int* mag = mag_rows[1] + 1;
+    const ptrdiff_t below = mag_rows[2] - mag_rows[1], above = mag_rows[0] - mag_rows[1];
+    const short* gx = dx.ptr<short>(i - 1);
+    const short* gy = dy.ptr<short>(i - 1);
+    bool left_pushed = false;
+    for (int j = 0; j < cols; ++j) {
+      const int m = mag[j];
+      bool maximum = false;
+      if (m > low) {
+        const int xs = gx[j], ys = gy[j];
+        const int x = std::abs(xs), y = std::abs(ys) << kShift;
+        const int tg22x = x * kTan22;
+        if (y < tg22x) {
+          maximum = m > mag[j - 1] && m >= mag[j + 1];
+        } else {
+          const int tg67x = tg22x + (x << (kShift + 1));
+          if (y > tg67x) {
+            maximum = m > mag[j + above] && m >= mag[j + below];
+          } else {
+            const int s = (xs ^ ys) < 0 ? -1 : 1;
+            maximum = m > mag[j + above - s] && m > mag[j + below + s];
+          }
+        }
+      }
+      if (!maximum) {
+        left_pushed = false;
+        out[j] = kNot;
+        continue;
+      }
+      // A strong maximum seeds the growth, unless a neighbour already does
+      // (it reaches this one anyway).
+      if (!left_pushed && m > high && out[j - mapstep] != kEdge) {
+        out[j] = kEdge;
+        stack.push_back(static_cast<int>(out + j - map));
+        left_pushed = true;
+      } else {
+        out[j] = kMaybe;
+      }
+    }
+    std::rotate(mag_rows, mag_rows + 1, mag_rows + 3);
+  }
+
+  // Hysteresis: every candidate 8-connected to a strong one is an edge.
+  const ptrdiff_t ring[8] = {-1, 1, -mapstep - 1, -mapstep, -mapstep + 1, mapstep - 1, mapstep, mapstep + 1};
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    for (const ptrdiff_t d : ring) {
+      if (map[k + d] == kMaybe) {
+        map[k + d] = kEdge;
+        stack.push_back(static_cast<int>(k + d));
+      }
+    }
+  }
+  for (int i = 0; i < rows; ++i) {
+    const uint8_t* in = map + mapstep * (i + 1) + 1;
+    uchar* row = edges->ptr<uchar>(i);
+    for (int j = 0; j < cols; ++j) row[j] = static_cast<uchar>(-(in[j] >> 1));
+  }
+}
+
+}  // namespace ulysse
