@@ -4,7 +4,8 @@
 // directory and tracked once; the state before each frame is kept so that
 // every benchmark iteration replays one real step from its real past.
 //
-//   BM_Detect       detection + gradients (+ undistortion when the lens has some)
+//   BM_Detect       detection + gradients (+ undistortion when the lens has some),
+//                   in buffers reused from one frame to the next as Step does
 //   BM_M3Candidates visible edges at the prediction + M3's candidate search
 //   BM_M4Match      visible edges + one M4 matching at the step's final pose
 //   BM_Step/<strategy>  Localizer::Step, strategy "prediction-first" (default)
@@ -36,7 +37,9 @@
 
 #include "bench/frame_bench_flags.h"
 #include "core/base/error.h"
+#include "core/features/detection_scratch.h"
 #include "core/features/detector.h"
+#include "core/features/frame_segments.h"
 #include "core/io/sequence.h"
 #include "core/scene/visibility.h"
 #include "core/tracking/localizer.h"
@@ -118,17 +121,12 @@ void BuildFixture() {
   g_fixture = f.release();
 }
 
-// The localizer's detection: segments, gradients, undistorted endpoints.
-std::vector<Segment> DetectLikeStep(const SegmentDetector& detector, const Camera& camera, const cv::Mat& gray) {
-  std::vector<Segment> segments = detector.Detect(gray);
-  MeasureGradients(gray, &segments);
-  if (camera.HasDistortion()) {
-    for (Segment& s : segments) {
-      s.p1 = camera.Undistort(s.p1);
-      s.p2 = camera.Undistort(s.p2);
-      UpdateGeometry(&s);
-    }
-  }
+// The localizer's detection: segments, gradients, undistorted endpoints, in
+// buffers kept from one frame to the next as the Localizer keeps its own.
+std::vector<Segment> DetectLikeStep(const SegmentDetector& detector, const Camera& camera, const cv::Mat& gray,
+                                    DetectionScratch* scratch) {
+  std::vector<Segment> segments;
+  DetectFrameSegments(detector, camera, gray, scratch, &segments);
   return segments;
 }
 
@@ -147,10 +145,12 @@ void BM_Detect(benchmark::State& state) {
     state.SkipWithError(error.c_str());
     return;
   }
+  DetectionScratch scratch;
+  std::vector<Segment> s;
   size_t k = 0;
   double segments = 0;
   for (auto _ : state) {
-    const auto s = DetectLikeStep(*detector, f.seq.camera, f.frames[k % f.frames.size()].gray);
+    DetectFrameSegments(*detector, f.seq.camera, f.frames[k % f.frames.size()].gray, &scratch, &s);
     segments += static_cast<double>(s.size());
     benchmark::DoNotOptimize(s.data());
     ++k;
@@ -169,8 +169,9 @@ void BM_M3Candidates(benchmark::State& state) {
   std::vector<std::vector<Segment>> segments;
   std::vector<std::vector<PreviousMatch>> previous;
   std::vector<Rigid3> cam_from_world;
+  DetectionScratch scratch;
   for (size_t i = 1; i < f.frames.size(); ++i) {
-    segments.push_back(DetectLikeStep(*detector, f.seq.camera, f.frames[i].gray));
+    segments.push_back(DetectLikeStep(*detector, f.seq.camera, f.frames[i].gray, &scratch));
     std::vector<PreviousMatch> p;
     for (const MatchedEdge& m : f.frames[i].before.matched) p.push_back({m.edge_id, m.segment});
     previous.push_back(std::move(p));
@@ -202,8 +203,9 @@ void BM_M4Match(benchmark::State& state) {
   std::vector<std::vector<Segment>> segments;
   std::vector<std::map<int, Segment>> previous;
   std::vector<Rigid3> cam_from_world;
+  DetectionScratch scratch;
   for (size_t i = 1; i < f.frames.size(); ++i) {
-    segments.push_back(DetectLikeStep(*detector, f.seq.camera, f.frames[i].gray));
+    segments.push_back(DetectLikeStep(*detector, f.seq.camera, f.frames[i].gray, &scratch));
     std::map<int, Segment> p;
     for (const MatchedEdge& m : f.frames[i].before.matched) p[m.edge_id] = m.segment;
     previous.push_back(std::move(p));

@@ -31,6 +31,8 @@ function(ulysse_add_tests folder)
 endfunction()
 
 ulysse_add_tests(core ulysse_core)
+# Counts a simulated run's allocations (issue 12): it makes the run.
+target_link_libraries(core_step_allocations_test PRIVATE ulysse_sim)
 ulysse_add_tests(sim ulysse_sim)
 ulysse_add_tests(cli ulysse_core ulysse_sim)
 # The CLI tests run the real `ulysse` binary.

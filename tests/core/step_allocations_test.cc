@@ -1,9 +1,11 @@
 // Issue 12 §1: a steady-state Localizer::Step allocates no image-sized memory
-// (its detection buffers are owned and reused), counted by a malloc hook on a
+// (its detection buffers are owned and reused), counted by replacing the
+// global operator new/delete and hooking malloc (tests/support) on a
 // simulated airlock run (640x480). The counts of small allocations are printed.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -80,6 +82,18 @@ TEST_F(StepAllocations, TheCounterSeesOpenCvsImageBuffers) {
   EXPECT_GE(n.largest, 640u * 480u);
 }
 
+TEST_F(StepAllocations, TheCounterSeesOperatorNew) {
+  CountAllocations counting;
+  auto block = std::make_unique<char[]>(1 << 20);
+  std::vector<int> small(10);
+  const AllocationCounts n = counting.counts();
+  block[0] = 1;
+  EXPECT_EQ(n.all, 2);
+  EXPECT_EQ(n.large, 1);
+  EXPECT_EQ(n.largest, size_t{1} << 20);
+  EXPECT_EQ(n.bytes, (size_t{1} << 20) + 10 * sizeof(int));
+}
+
 TEST_F(StepAllocations, DetectionIntoAScratchAllocatesNoImageBufferAfterTheFirstImage) {
   std::string error;
   const auto detector = MakeDetector(TrackerConfig{}.detector, &error);
@@ -124,6 +138,7 @@ TEST_F(StepAllocations, ASteadyStateStepAllocatesNoImageSizedMemory) {
     ASSERT_NE(r.status, TrackStatus::kLost) << r.reason;
   }
   long small = 0;
+  size_t bytes = 0, largest = 0;
   for (size_t i = 1; i < frames_->size(); ++i) {
     localizer.Restore(before[i]);
     CountAllocations counting;
@@ -133,9 +148,14 @@ TEST_F(StepAllocations, ASteadyStateStepAllocatesNoImageSizedMemory) {
     EXPECT_EQ(n.large, 0) << "step " << i << " (" << r.path << "): " << n.large << " allocations over "
                           << testing::kLargeAllocationBytes << " bytes, the largest " << n.largest;
     small += n.all;
+    bytes += n.bytes;
+    largest = std::max(largest, n.largest);
   }
-  std::printf("steady-state Step: %.0f allocations a step, none over %zu bytes\n",
-              static_cast<double>(small) / (frames_->size() - 1), testing::kLargeAllocationBytes);
+  const double steps = static_cast<double>(frames_->size() - 1);
+  std::printf("steady-state Step (%zu steps): %.0f allocations and %.0f bytes a step, the largest %zu bytes "
+              "(image-sized: over %zu)\n",
+              frames_->size() - 1, small / steps, bytes / steps, largest, testing::kLargeAllocationBytes);
+  EXPECT_LT(largest, testing::kLargeAllocationBytes);
 }
 
 }  // namespace
