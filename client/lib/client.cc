@@ -200,6 +200,16 @@ bool RefusedHere(int code) {
          code == static_cast<int>(grpc::StatusCode::ABORTED);
 }
 
+// The answer a frame skipped by the stream gets (skip_when_over_capacity).
+v1::Localization SkippedAnswer(const v1::Frame& frame) {
+  v1::Localization r;
+  r.set_session_id(frame.session_id());
+  r.set_sequence(frame.sequence());
+  r.mutable_error()->set_code(static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  r.mutable_error()->set_message("skipped by the client: the server was over capacity and a newer frame waited");
+  return r;
+}
+
 bool Retryable(grpc::StatusCode code) {
   switch (code) {
     case grpc::StatusCode::UNAVAILABLE:
@@ -229,7 +239,7 @@ bool RobotStream::Send(v1::Frame frame) {
     return failed_ || closing_ || static_cast<int>(unanswered_.size()) < options_.max_in_flight;
   });
   if (failed_ || closing_) return false;
-  unanswered_.push_back(std::make_shared<const v1::Frame>(std::move(frame)));
+  unanswered_.push_back({std::make_shared<const v1::Frame>(std::move(frame)), false});
   ++stats_.sent;
   writer_cv_.notify_one();
   return true;
@@ -298,7 +308,7 @@ void RobotStream::Run() {
       std::unique_lock lock(mutex_);
       writer_cv_.wait(lock, [&] { return closing_ || !unanswered_.empty(); });
       if (closing_) return;
-      robot_id = unanswered_.front()->session_id();
+      robot_id = unanswered_.front().frame->session_id();
     }
     grpc::ClientContext context;
     prepare_(&context);
@@ -331,8 +341,16 @@ void RobotStream::Run() {
         }
         got_reply = true;
         std::unique_lock lock(mutex_);
-        // Results come in write order; match by sequence to be safe.
-        while (!unanswered_.empty() && unanswered_.front()->sequence() != r.sequence()) {
+        if (r.has_error() && r.error().code() == static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED)) {
+          over_capacity_ = options_.skip_when_over_capacity;
+        } else if (!r.has_error()) {
+          over_capacity_ = false;  // processed: the server has room again
+        }
+        // Results come in write order; match by sequence to be safe. Frames
+        // skipped before this one are answered first, in their order.
+        std::vector<v1::Localization> answers;
+        while (!unanswered_.empty() && unanswered_.front().frame->sequence() != r.sequence()) {
+          if (unanswered_.front().skipped) answers.push_back(SkippedAnswer(*unanswered_.front().frame));
           unanswered_.pop_front();
           if (written_on_connection_ > 0) --written_on_connection_;
         }
@@ -340,16 +358,20 @@ void RobotStream::Run() {
           unanswered_.pop_front();
           if (written_on_connection_ > 0) --written_on_connection_;
         }
-        ++stats_.answered;
-        if (options_.on_result) {
-          lock.unlock();
-          options_.on_result(std::move(r));
-          r.Clear();
-          lock.lock();
-        } else {
-          results_.push_back(std::move(r));
+        answers.push_back(std::move(r));
+        for (v1::Localization& a : answers) {
+          ++stats_.answered;
+          if (options_.on_result) {
+            lock.unlock();
+            options_.on_result(std::move(a));
+            lock.lock();
+          } else {
+            results_.push_back(std::move(a));
+          }
         }
+        r.Clear();
         cv_.notify_all();
+        writer_cv_.notify_all();  // over capacity, the writer waits for this answer
       }
       reader_done = true;
       std::lock_guard lock(mutex_);
@@ -362,9 +384,30 @@ void RobotStream::Run() {
       std::shared_ptr<const v1::Frame> next;
       {
         std::unique_lock lock(mutex_);
-        writer_cv_.wait(lock, [&] { return closing_ || reader_done || written_on_connection_ < unanswered_.size(); });
+        // Over capacity, one frame in flight at a time: a written frame not
+        // yet answered holds the next back.
+        const auto in_flight = [&] {
+          for (size_t i = 0; i < written_on_connection_; ++i) {
+            if (!unanswered_[i].skipped) return true;
+          }
+          return false;
+        };
+        writer_cv_.wait(lock, [&] {
+          return closing_ || reader_done ||
+                 (written_on_connection_ < unanswered_.size() && (!over_capacity_ || !in_flight()));
+        });
         if (closing_ || reader_done) break;
-        next = unanswered_[written_on_connection_];
+        // Over capacity: of the frames not yet written, only the newest goes.
+        while (over_capacity_ && unanswered_.size() - written_on_connection_ >= 2) {
+          unanswered_[written_on_connection_].skipped = true;
+          ++written_on_connection_;
+          ++stats_.skipped;
+        }
+        while (written_on_connection_ < unanswered_.size() && unanswered_[written_on_connection_].skipped) {
+          ++written_on_connection_;  // skipped before a reconnection: still not written
+        }
+        if (written_on_connection_ >= unanswered_.size()) continue;
+        next = unanswered_[written_on_connection_].frame;
         ++written_on_connection_;
         ++stats_.written;
       }

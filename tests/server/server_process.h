@@ -197,9 +197,11 @@ inline v1::Frame FrameOf(const Sequence& seq, const std::string& session, size_t
 // answers in order: fewer than the frames when one does not come within
 // `timeout` or the stream fails.
 inline std::vector<v1::Localization> StreamFrames(Client& client, std::vector<v1::Frame> frames,
-                                                  std::chrono::seconds timeout = std::chrono::seconds(60)) {
+                                                  std::chrono::seconds timeout = std::chrono::seconds(60),
+                                                  const RobotStreamOptions& options = {},
+                                                  RobotStreamStats* stats = nullptr) {
   const size_t n = frames.size();
-  auto stream = client.OpenRobotStream();
+  auto stream = client.OpenRobotStream(options);
   std::thread sender([&] {
     for (v1::Frame& f : frames) {
       if (!stream->Send(std::move(f))) return;
@@ -212,6 +214,7 @@ inline std::vector<v1::Localization> StreamFrames(Client& client, std::vector<v1
     answers.push_back(std::move(r));
   }
   sender.join();
+  if (stats) *stats = stream->stats();
   return answers;
 }
 

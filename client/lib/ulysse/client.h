@@ -76,6 +76,15 @@ struct RobotStreamOptions {
   // The stream's x-robot-id; empty: the first frame's session id (the call
   // then starts with the first Send).
   std::string session_id;
+  // Once the server refused a frame because it is over capacity
+  // (RESOURCE_EXHAUSTED), and until it processes one again, the stream keeps
+  // one frame in flight: the next is written once the last is answered, and
+  // of the frames sent meanwhile only the newest goes, the older are skipped
+  // (they would be refused too, at the cost of their transfer and parsing on
+  // the busy server, and would be stale). A skipped frame is answered in its
+  // turn with a RESOURCE_EXHAUSTED error of the stream's own ("skipped by the
+  // client"). False: every frame is written as soon as it is sent.
+  bool skip_when_over_capacity = true;
 };
 
 struct RobotStreamStats {
@@ -88,6 +97,9 @@ struct RobotStreamStats {
   // session served elsewhere, the store away): not delivered, the stream
   // reconnected and sent them again.
   int64_t refused_retried = 0;
+  // Frames never written because the server was over capacity and a newer
+  // frame waited (RobotStreamOptions::skip_when_over_capacity).
+  int64_t skipped = 0;
 };
 
 // A robot's stream of frames for one session. Frames are answered in order;
@@ -132,7 +144,12 @@ class RobotStream {
   std::condition_variable writer_cv_;  // frames to write, closing: the stream's writer
   // In Send order. Shared with the writer, which writes one outside the lock
   // while the reader may drop answered ones: no copy of the image per write.
-  std::deque<std::shared_ptr<const v1::Frame>> unanswered_;
+  struct Pending {
+    std::shared_ptr<const v1::Frame> frame;
+    bool skipped = false;  // not written: answered by the stream itself
+  };
+  std::deque<Pending> unanswered_;
+  bool over_capacity_ = false;  // the last answer was a RESOURCE_EXHAUSTED (skip_when_over_capacity)
   size_t written_on_connection_ = 0;   // of unanswered_, written on the current connection
   std::deque<v1::Localization> results_;
   bool closing_ = false;
