@@ -4,7 +4,10 @@
 // continuous) at HZ for S seconds. Reports frames sent and answered,
 // throughput, latency percentiles, errors by status code and each robot's
 // accuracy against the ground truth (sessions must not mix), and the server's
-// own stage times (queue, decode, tracker wall and CPU, persistence).
+// own stage times (queue, decode, tracker wall and CPU, persistence). Each
+// robot starts at a random phase within its period (--seed); the report says
+// how the starts spread. Frames a robot's stream skipped because the server
+// was over capacity count as RESOURCE_EXHAUSTED answers (skipped_by_client).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <thread>
 #include <unistd.h>
 
@@ -37,6 +41,7 @@ struct ReplayOptions {
   bool json = false;
   int max_in_flight = 4;
   double ramp_up_s = 0;  // robots start spread over max(one period, this)
+  uint32_t seed = 1;     // of the robots' phases
   bool raw = false;         // send raw GRAY8 pixels instead of the PNG/JPEG files
 };
 
@@ -86,9 +91,14 @@ struct RobotReport {
   double sum_t_err = 0, sum_r_err = 0, max_t_err = 0;
   int64_t scored = 0;
   int64_t reconnects = 0;
+  int64_t skipped = 0;  // by the robot's stream, the server being over capacity
   // Frames refused one after the other: the gap the tracker has to bridge
   // (a robot's results come in order).
+  // Frames the robot's stream skipped (the server over capacity) neither end
+  // nor extend such a run: it counts the server's refusals, which the server
+  // bounds; longest_unprocessed_run counts both.
   int64_t refused_run = 0, longest_refused_run = 0;
+  int64_t unprocessed_run = 0, longest_unprocessed_run = 0;
   ServerTimes server;
 };
 
@@ -135,6 +145,53 @@ int RunReplay(const ReplayOptions& o) {
     if (!s.ok()) return ReportError("replay: create session " + id, s);
   }
 
+  // Each robot's start: a random phase within its period (a fleet is not
+  // phase-locked: robots started together would all send in the same
+  // instant of every period), plus, with --ramp-up, a start spread evenly
+  // over the ramp in whole periods (a fleet does not switch on at once, and a
+  // session's first frames cost more). Seeded: the same --seed, the same starts.
+  const double period_s = 1.0 / o.rate_hz;
+  std::vector<double> start_s(o.robots);
+  {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> phase(0.0, period_s);
+    const int64_t ramp_periods = static_cast<int64_t>(std::floor(o.ramp_up_s / period_s));
+    for (int i = 0; i < o.robots; ++i) {
+      const int64_t whole = ramp_periods > 0 ? (ramp_periods * i) / o.robots : 0;
+      start_s[i] = whole * period_s + phase(rng);
+    }
+  }
+  // How the starts spread within the period: sorted phases, their gaps, and
+  // the most robots whose phases fall in one tenth of the period.
+  nlohmann::json spread_json;
+  {
+    std::vector<double> phases;
+    for (double t : start_s) phases.push_back(std::fmod(t, period_s));
+    std::sort(phases.begin(), phases.end());
+    double min_gap = period_s, max_gap = 0;
+    for (size_t i = 0; i < phases.size(); ++i) {
+      const double gap = i + 1 < phases.size() ? phases[i + 1] - phases[i] : phases[0] + period_s - phases[i];
+      min_gap = std::min(min_gap, gap);
+      max_gap = std::max(max_gap, gap);
+    }
+    int crowded = 0;
+    for (size_t i = 0; i < phases.size(); ++i) {
+      int n = 0;
+      for (size_t j = 0; j < phases.size(); ++j) {
+        const double d = std::fmod(phases[j] - phases[i] + period_s, period_s);
+        n += d < period_s / 10;
+      }
+      crowded = std::max(crowded, n);
+    }
+    spread_json = {{"seed", o.seed},
+                   {"period_ms", period_s * 1e3},
+                   {"first_start_ms", *std::min_element(start_s.begin(), start_s.end()) * 1e3},
+                   {"last_start_ms", *std::max_element(start_s.begin(), start_s.end()) * 1e3},
+                   {"phase_min_gap_ms", phases.size() > 1 ? min_gap * 1e3 : period_s * 1e3},
+                   {"phase_max_gap_ms", phases.size() > 1 ? max_gap * 1e3 : period_s * 1e3},
+                   {"most_in_a_tenth_of_the_period", crowded}};
+  }
+
   std::vector<RobotReport> reports(o.robots);
   std::atomic<int64_t> total_sent{0}, total_answered{0}, total_errors{0};
   std::atomic<bool> stop{false};
@@ -168,10 +225,13 @@ int RunReplay(const ReplayOptions& o) {
         if (r.has_error()) {
           ++rep.errors[StatusCodeName(static_cast<grpc::StatusCode>(r.error().code()))];
           ++total_errors;
+          rep.longest_unprocessed_run = std::max(rep.longest_unprocessed_run, ++rep.unprocessed_run);
+          if (r.error().message().rfind("skipped by the client", 0) == 0) return;
           rep.longest_refused_run = std::max(rep.longest_refused_run, ++rep.refused_run);
           return;
         }
         rep.refused_run = 0;
+        rep.unprocessed_run = 0;
         if (!r.replayed()) rep.server.Add(r);
         if (r.status() == v1::TRACK_STATUS_OK) ++rep.ok;
         if (r.status() == v1::TRACK_STATUS_DEGRADED) ++rep.degraded;
@@ -190,12 +250,9 @@ int RunReplay(const ReplayOptions& o) {
       auto stream = client.OpenRobotStream(stream_options);
       connected.count_down();
       start.wait();
-      const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
-      // Robots start spread over one period so that they do not send in
-      // bursts, or over --ramp-up: a fleet does not switch on in 100 ms, and
-      // a session's first frames cost more (M4 converges from the initial pose).
-      const auto spread = std::max(period, std::chrono::duration<double>(o.ramp_up_s));
-      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(spread * (double(i) / o.robots));
+      const auto period = std::chrono::duration<double>(period_s);
+      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(start_s[i]));
       for (int64_t k = 0; std::chrono::steady_clock::now() < end; ++k) {
         std::this_thread::sleep_until(next);
         if (std::chrono::steady_clock::now() >= end) break;
@@ -213,6 +270,7 @@ int RunReplay(const ReplayOptions& o) {
       stream->WaitAnswered(std::chrono::seconds(10));
       const grpc::Status status = stream->status();
       rep.reconnects = stream->stats().reconnects;
+      rep.skipped = stream->stats().skipped;
       stream->Close();  // every result handed over: rep is ours again
       if (!status.ok()) ++rep.errors[std::string("stream ") + StatusCodeName(status.error_code())];
     });
@@ -241,7 +299,7 @@ int RunReplay(const ReplayOptions& o) {
   std::vector<double> all;
   ServerTimes server;
   std::map<std::string, int64_t> errors;
-  int64_t sent = 0, answered = 0, longest_refused_run = 0;
+  int64_t sent = 0, answered = 0, longest_refused_run = 0, longest_unprocessed_run = 0, skipped = 0;
   nlohmann::json robots = nlohmann::json::array();
   for (int i = 0; i < o.robots; ++i) {
     const RobotReport& r = reports[i];
@@ -250,6 +308,7 @@ int RunReplay(const ReplayOptions& o) {
     for (auto& [k, v] : r.errors) errors[k] += v;
     sent += r.sent;
     answered += r.answered;
+    skipped += r.skipped;
     robots.push_back({{"session", prefix + "-" + std::to_string(i)},
                       {"sent", r.sent},
                       {"answered", r.answered},
@@ -261,8 +320,11 @@ int RunReplay(const ReplayOptions& o) {
                       {"max_translation_error_m", r.max_t_err},
                       {"mean_rotation_error_deg", r.scored ? r.sum_r_err / r.scored : 0.0},
                       {"reconnects", r.reconnects},
-                      {"longest_refused_run", r.longest_refused_run}});
+                      {"skipped_by_client", r.skipped},
+                      {"longest_refused_run", r.longest_refused_run},
+                      {"longest_unprocessed_run", r.longest_unprocessed_run}});
     longest_refused_run = std::max(longest_refused_run, r.longest_refused_run);
+    longest_unprocessed_run = std::max(longest_unprocessed_run, r.longest_unprocessed_run);
   }
   // Second by second: a load that the server keeps up with is flat; one it
   // sheds shows its errors, not a latency that grows.
@@ -301,6 +363,7 @@ int RunReplay(const ReplayOptions& o) {
   nlohmann::json j = {{"robots", o.robots},
                       {"rate_hz", o.rate_hz},
                       {"ramp_up_s", o.ramp_up_s},
+                      {"starts", spread_json},
                       {"duration_s", elapsed},
                       {"frames_sent", sent},
                       {"frames_answered", answered},
@@ -312,6 +375,8 @@ int RunReplay(const ReplayOptions& o) {
                         {"max", all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())}}},
                       {"errors", errors},
                       {"longest_refused_run", longest_refused_run},
+                      {"longest_unprocessed_run", longest_unprocessed_run},
+                      {"skipped_by_client", skipped},
                       {"image", o.raw ? "raw GRAY8" : "encoded file bytes"},
                       {"server_ms", server_json},
                       {"timeline", timeline},
@@ -324,6 +389,11 @@ int RunReplay(const ReplayOptions& o) {
   } else {
     std::printf("robots %d at %.1f Hz for %.1f s: sent %lld, answered %lld, %.1f frames/s\n", o.robots, o.rate_hz,
                 elapsed, static_cast<long long>(sent), static_cast<long long>(answered), answered / elapsed);
+    std::printf("starts (seed %u): random phase within the %.0f ms period, from %.1f to %.1f ms; phase gaps %.1f-%.1f ms, "
+                "at most %d robots within a tenth of the period\n",
+                o.seed, period_s * 1e3, spread_json["first_start_ms"].get<double>(),
+                spread_json["last_start_ms"].get<double>(), spread_json["phase_min_gap_ms"].get<double>(),
+                spread_json["phase_max_gap_ms"].get<double>(), spread_json["most_in_a_tenth_of_the_period"].get<int>());
     std::printf("latency ms: p50 %.1f  p95 %.1f  p99 %.1f  max %.1f\n", Percentile(all, 0.5), Percentile(all, 0.95),
                 Percentile(all, 0.99), all.empty() ? 0.0 : *std::max_element(all.begin(), all.end()));
     std::printf("server ms per frame (mean): queue %.2f  decode %.2f  track %.2f (CPU %.2f)  worker CPU %.2f  persist %.2f"
@@ -331,9 +401,14 @@ int RunReplay(const ReplayOptions& o) {
                 server.queue / n, server.decode / n, server.track / n, server.track_cpu / n, server.worker_cpu / n,
                 server.persist / n, server.total / n, Percentile(server.totals, 0.99));
     std::printf("errors:%s\n", errors.empty() ? " none" : "");
+    if (skipped > 0) {
+      std::printf("  (of the RESOURCE_EXHAUSTED, %lld skipped by the robots' streams, never sent: the server was over "
+                  "capacity)\n", static_cast<long long>(skipped));
+    }
     for (auto& [k, v] : errors) std::printf("  %s %lld\n", k.c_str(), static_cast<long long>(v));
     if (longest_refused_run > 0) {
-      std::printf("longest run of refused frames of one robot: %lld\n", static_cast<long long>(longest_refused_run));
+      std::printf("longest run of refused frames of one robot: %lld (unprocessed, skipped ones included: %lld)\n",
+                  static_cast<long long>(longest_refused_run), static_cast<long long>(longest_unprocessed_run));
     }
     for (const auto& r : robots) {
       std::printf("  %-24s answered %-6lld ok %-6lld lost %-5lld t err mean %.4f m max %.4f m, r err mean %.3f deg\n",
@@ -355,8 +430,11 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--duration", o->duration_s, "seconds")->capture_default_str();
   sub->add_option("--prefix", o->prefix, "session id prefix (default replay-<pid>)");
   sub->add_option("--max-in-flight", o->max_in_flight, "unanswered frames per robot")->capture_default_str();
-  sub->add_option("--ramp-up", o->ramp_up_s, "seconds over which the robots start (default: one period)")
+  sub->add_option("--ramp-up", o->ramp_up_s,
+                  "seconds over which the robots start, in whole periods (each also at a random phase within its "
+                  "period)")
       ->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed of the robots' random phases")->capture_default_str();
   sub->add_flag("--keep", o->keep, "keep the sessions afterwards");
   sub->add_flag("--raw", o->raw, "send raw GRAY8 pixels (no decoding on the server) instead of the image files");
   sub->add_flag("--json", o->json, "JSON report");

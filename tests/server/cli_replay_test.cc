@@ -49,6 +49,13 @@ TEST(CliReplay, ReportsEveryFrameAndEveryRobotApart) {
   EXPECT_EQ(r["frames_answered"], r["frames_sent"]);
   EXPECT_TRUE(r["errors"].empty()) << r["errors"].dump();
   EXPECT_EQ(r["longest_refused_run"], 0);
+  EXPECT_EQ(r["skipped_by_client"], 0);
+  // Each robot at a random phase of its period, seeded.
+  EXPECT_EQ(r["starts"]["seed"], 1);
+  EXPECT_DOUBLE_EQ(r["starts"]["period_ms"].get<double>(), 100.0);
+  EXPECT_GE(r["starts"]["first_start_ms"].get<double>(), 0.0);
+  EXPECT_LT(r["starts"]["last_start_ms"].get<double>(), 100.0);
+  EXPECT_LE(r["starts"]["most_in_a_tenth_of_the_period"].get<int>(), 3);
   EXPECT_GT(r["latency_ms"]["p50"].get<double>(), 0.0);
   EXPECT_LE(r["latency_ms"]["p50"].get<double>(), r["latency_ms"]["p99"].get<double>());
   EXPECT_FALSE(r["timeline"].empty());
@@ -69,6 +76,23 @@ TEST(CliReplay, ReportsEveryFrameAndEveryRobotApart) {
   EXPECT_EQ(server.Stop(), 0);
 }
 
+TEST(CliReplay, TheSeedDecidesTheRobotsPhases) {
+  TempDir dir;
+  ServerProcess server(dir.path() / "data");
+  ASSERT_TRUE(server.Start());
+  const ReplayRun a = RunReplay(server, "--robots 4 --rate 10 --duration 1 --seed 7 --ramp-up 0.5");
+  const ReplayRun b = RunReplay(server, "--robots 4 --rate 10 --duration 1 --seed 7 --ramp-up 0.5");
+  const ReplayRun c = RunReplay(server, "--robots 4 --rate 10 --duration 1 --seed 8 --ramp-up 0.5");
+  for (const ReplayRun* run : {&a, &b, &c}) ASSERT_FALSE(run->report.is_discarded()) << server.Log();
+  EXPECT_EQ(a.report["starts"], b.report["starts"]);
+  EXPECT_NE(a.report["starts"]["phase_min_gap_ms"], c.report["starts"]["phase_min_gap_ms"]);
+  EXPECT_EQ(c.report["starts"]["seed"], 8);
+  // Over a 0.5 s ramp-up: whole periods, plus a phase within one.
+  EXPECT_LT(a.report["starts"]["last_start_ms"].get<double>(), 500.0);
+  EXPECT_GE(a.report["starts"]["last_start_ms"].get<double>(), 300.0);  // robot 3 starts after 3 periods
+  EXPECT_EQ(server.Stop(), 0);
+}
+
 TEST(CliReplay, OverloadShedsFramesButNeverALongRunOfOneRobot) {
   TempDir dir;
   // One worker and a 1 ms wait limit: 12 robots at 30 Hz are far more than it takes.
@@ -84,6 +108,9 @@ TEST(CliReplay, OverloadShedsFramesButNeverALongRunOfOneRobot) {
   EXPECT_EQ(r["errors"].size(), 1u) << r["errors"].dump();
   EXPECT_GE(r["longest_refused_run"].get<int64_t>(), 1);
   EXPECT_LE(r["longest_refused_run"].get<int64_t>(), server::WorkerPool::kMaxRefusedInARow);
+  // Frames the streams skipped (never sent) are unprocessed too.
+  EXPECT_GE(r["longest_unprocessed_run"].get<int64_t>(), r["longest_refused_run"].get<int64_t>());
+  EXPECT_GE(r["skipped_by_client"].get<int64_t>(), 0);
   for (const nlohmann::json& robot : r["per_robot"]) {
     EXPECT_LE(robot["longest_refused_run"].get<int64_t>(), server::WorkerPool::kMaxRefusedInARow) << robot.dump();
     EXPECT_GT(robot["ok"].get<int64_t>() + robot["degraded"].get<int64_t>(), 0) << robot.dump();
