@@ -58,6 +58,17 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_thres
     const short* gy = dy.ptr<short>(i - 1);
     bool left_pushed = false;
     for (int j = 0; j < cols; ++j) {
+      // Most pixels are far from any edge: a run of 8 weak ones at once.
+      if (j + 8 <= cols) {
+        bool any = false;
+        for (int k = 0; k < 8; ++k) any |= mag[j + k] > low;
+        if (!any) {
+          std::memset(out + j, kNot, 8);
+          left_pushed = false;
+          j += 7;
+          continue;
+        }
+      }
       const int m = mag[j];
       bool maximum = false;
       if (m > low) {
