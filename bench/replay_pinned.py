@@ -13,8 +13,9 @@ whose processed throughput is within 3 % of the peak), then measures half and
 (/proc/PID/task/*/stat), per processed frame. Prints the table and the
 ratios of the issue's targets.
 
-Usage: bench/replay --pinned [--duration 20] [--rate 10] [--ramp-up 2]
-                             [--fractions "0.5 0.8 1.0 1.2 1.5"] [DIR]
+Usage: bench/replay --pinned [--duration 20] [--rate 10] [--ramp-up 2] [--seed 1]
+                             [--fractions "0.5 0.8 1.0 1.2 1.5"] [--robots "N ..."]
+                             [--server-arg=ARG ...] [DIR]
 Build dir: $ULYSSE_BUILD_DIR (default ./build); DIR default out/bench/replay-pinned.
 """
 import argparse
@@ -74,6 +75,10 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fractions", default="0.5 0.8 1.0 1.2 1.5",
                     help="offered loads, as fractions of the tracker-alone throughput")
+    ap.add_argument("--robots", default="",
+                    help="measure these robot counts only (no sweep, no derived points)")
+    ap.add_argument("--server-arg", action="append", default=[],
+                    help="one more ulysse-server argument (repeatable), e.g. --server-arg=--no-sync-full")
     ap.add_argument("out", nargs="?", default=os.path.join(ROOT, "out", "bench", "replay-pinned"))
     a = ap.parse_args()
     if os.cpu_count() < 2:
@@ -82,10 +87,10 @@ def main():
     ulysse = os.path.join(BUILD, "client", "ulysse")
     server_bin = os.path.join(BUILD, "server", "ulysse-server")
     head = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print("bench/replay --pinned: server on core 0 (1 worker), replay on core 1, raw GRAY8, %.0f Hz, %.0f s a point "
-          "(ramp-up %.0f s), seed %d; %s, %s, load %s" % (a.rate, a.duration, a.ramp_up, a.seed, head or "?",
-                                                          time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                                                          " ".join(open("/proc/loadavg").read().split()[:3])))
+    print("bench/replay --pinned: server on core 0 (1 worker%s), replay on core 1, raw GRAY8, %.0f Hz, %.0f s a "
+          "point (ramp-up %.0f s), seed %d; %s, %s, load %s" % (
+              "".join(" " + x for x in a.server_arg), a.rate, a.duration, a.ramp_up, a.seed, head or "?",
+              time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), " ".join(open("/proc/loadavg").read().split()[:3])))
     sys.stdout.flush()
     seq_dir = os.path.join(a.out, "airlock")
     if not os.path.exists(os.path.join(seq_dir, "sequence.yaml")):
@@ -101,7 +106,7 @@ def main():
     data = tempfile.mkdtemp(prefix="ulysse-pinned-data.")
     log = open(os.path.join(a.out, "server.log"), "w")
     server = subprocess.Popen(["taskset", "-c", "0", server_bin, "--listen-address", "127.0.0.1:%d" % port,
-                               "--data-dir", data, "--worker-threads", "1", "--log-level", "warn"],
+                               "--data-dir", data, "--worker-threads", "1", "--log-level", "warn"] + a.server_arg,
                               stdout=log, stderr=log)
     results = {}
     try:
@@ -152,13 +157,17 @@ def main():
             return res
 
         alone_fps = 1000.0 / alone_before[0]
-        for f in [float(x) for x in a.fractions.split()]:
-            point(max(1, int(round(f * alone_fps / a.rate))))
-        ok = [r for r in results.values() if r]
-        peak = max(r["processed_fps"] for r in ok)
-        sat = min(r["robots"] for r in ok if r["processed_fps"] >= 0.97 * peak)
-        point(max(1, int(round(sat * 0.5))))
-        point(int(round(sat * 1.5)))
+        if a.robots:
+            for n in a.robots.split():
+                point(int(n))
+        else:
+            for f in [float(x) for x in a.fractions.split()]:
+                point(max(1, int(round(f * alone_fps / a.rate))))
+            ok = [r for r in results.values() if r]
+            peak = max(r["processed_fps"] for r in ok)
+            sat = min(r["robots"] for r in ok if r["processed_fps"] >= 0.97 * peak)
+            point(max(1, int(round(sat * 0.5))))
+            point(int(round(sat * 1.5)))
     finally:
         server.terminate()
         server.wait()
