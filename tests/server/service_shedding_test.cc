@@ -207,7 +207,9 @@ TEST(ServiceShedding, OverCapacityAStreamSkipsItsOlderUnsentFramesAndTheServerNe
     EXPECT_EQ(stats[k].skipped, skipped_here) << id;
     EXPECT_EQ(stats[k].sent, 3 * n) << id;
     EXPECT_EQ(stats[k].written, 3 * n - skipped_here) << id << ": a skipped frame is never written";
-    if (!skip) EXPECT_EQ(skipped_here, 0) << id;
+    if (!skip) {
+      EXPECT_EQ(skipped_here, 0) << id;
+    }
     if (skip) skipped_on += skipped_here;
     // The session saw only the processed frames.
     v1::Session s;
