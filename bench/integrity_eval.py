@@ -9,8 +9,9 @@ seed made by bench/eval_sites.py (the tracker's defaults were tuned on the
 built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on).
 
   g  integrity: every site with odometry at 100 %, 75 % and 50 % of the true
-     motion (distance and heading alike), N frames each, default config,
-     first pose given. Per run: OK / DEGRADED / LOST, wrong-OK (OK outside
+     motion (distance and heading alike), and at 75 % with stripes painted
+     inside the model faces' borders; N frames each, default config (or
+     --config), first pose given. Per run: OK / DEGRADED / LOST, wrong-OK (OK outside
      5 cm / 1 deg), success (not LOST, within 5 cm / 1 deg), the model edges
      the camera sees (mean, from the simulator). And the cost of the checks:
      the built-in airlock run tracked on one core with integrity on and off,
@@ -42,6 +43,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 BUILT_IN = ['airlock', 'corridor', 'warehouse']
 ODOMETRY = [('100%', '1.0'), ('75%', '0.75'), ('50%', '0.5')]
+# g's runs: the odometry's scale, and extra simulate options ("paint": stripes
+# 3 cm inside every border of the model's faces, lines that are not model edges).
+VARIATIONS = [(label, scale, []) for label, scale in ODOMETRY] + [('75%+paint', '0.75', ['--stripes', '0.03'])]
 KIDNAPS = [(25, 50), (55, 10)]
 
 
@@ -93,31 +97,32 @@ class Bench:
         return run([self.a.ulysse, 'simulate', '--site', site_dir, '--out', out, '--quiet'] + args, out + '.sim.log')
 
     def track(self, seq, report, extra=()):
+        config = ['--config', self.a.config] if self.a.config else []
         return run([self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose', '--report', report]
-                   + list(extra), report[:-5] + '.log')
+                   + config + list(extra), report[:-5] + '.log')
 
     # ------------------------------------------------------------------ g
     def section_g(self):
         runs = []
         for i, (name, site_dir) in enumerate(self.sites):
-            for j, (label, scale) in enumerate(ODOMETRY):
-                runs.append((name, site_dir, label, scale, 1000 + 10 * i + j))
+            for j, (label, scale, extra) in enumerate(VARIATIONS):
+                runs.append((name, site_dir, label, scale, extra, 1000 + 10 * i + j))
         d = os.path.join(self.out, 'g')
         os.makedirs(d, exist_ok=True)
 
         def job(r):
-            name, site_dir, label, scale, seed = r
+            name, site_dir, label, scale, extra, seed = r
 
             def go(slot):
-                seq = os.path.join(d, '%s_odo%s' % (name, label.rstrip('%')))
+                seq = os.path.join(d, '%s_odo%s' % (name, label.replace('%', '')))
                 self.simulate(site_dir, seq, ['--frames', str(self.a.frames), '--seed', str(seed),
-                                              '--odometry-scale', scale, '--odometry-yaw-scale', scale])
+                                              '--odometry-scale', scale, '--odometry-yaw-scale', scale] + extra)
                 self.track(seq, seq + '.json')
                 return seq
             return go
         seqs = self.parallel([job(r) for r in runs])
         rows = []
-        for (name, site_dir, label, scale, seed), seq in zip(runs, seqs):
+        for (name, site_dir, label, scale, extra, seed), seq in zip(runs, seqs):
             row = {'site': name, 'odometry': label, 'seed': seed}
             try:
                 fr = json.load(open(seq + '.json'))['frames']
@@ -137,13 +142,13 @@ class Bench:
             row['visible_edges_mean'] = sim_figure(seq, 'visible_edges_mean')
             rows.append(row)
         cost = self.checks_cost(d)
-        lines = ['   %-14s %5s %6s %4s %4s %4s %8s %8s %7s %6s' % (
+        lines = ['   %-14s %9s %6s %4s %4s %4s %8s %8s %7s %6s' % (
             'site', 'odom', 'frames', 'OK', 'DEG', 'LOST', 'wrong-OK', 'success', 'edges', 'chk_ms')]
         for r in rows:
             if 'error' in r:
-                lines.append('   %-14s %5s no report (%s)' % (r['site'], r['odometry'], r['error']))
+                lines.append('   %-14s %9s no report (%s)' % (r['site'], r['odometry'], r['error']))
                 continue
-            lines.append('   %-14s %5s %6d %4d %4d %4d %8d %7.1f%% %7.1f %6.3f' % (
+            lines.append('   %-14s %9s %6d %4d %4d %4d %8d %7.1f%% %7.1f %6.3f' % (
                 r['site'], r['odometry'], r['frames'], r['ok'], r['degraded'], r['lost'], r['wrong_ok'],
                 100.0 * r['success'] / max(1, r['frames']), r['visible_edges_mean'], r['integrity_ms_median']))
         good = [r for r in rows if 'error' not in r]
@@ -371,6 +376,7 @@ def main():
     ap.add_argument('--every', type=int, default=10, help='h: every K-th frame of each site')
     ap.add_argument('--teabox', default='', help='h: also teabox-blender (free motion)')
     ap.add_argument('--teabox-every', type=int, default=10)
+    ap.add_argument('--config', default='', help='g, i: tracker config YAML for `ulysse track` (default: none)')
     ap.add_argument('--reuse', action='store_true', help='keep sequences already simulated in --out')
     ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
     a = ap.parse_args()

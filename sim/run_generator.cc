@@ -47,7 +47,7 @@ std::string RunSummary::Brief() const {
   std::ostringstream s;
   s << frames_written << " frames written (" << frames_dropped << " dropped of " << frames << "), model "
     << model_edges << " edges / " << model_faces << " faces, scene " << scene_faces << " faces ("
-    << clutter_boxes << " clutter boxes), visible model edges per frame " << std::fixed << std::setprecision(1)
+    << clutter_boxes << " clutter boxes, " << stripes << " painted stripes), visible model edges per frame " << std::fixed << std::setprecision(1)
     << visible_edges_mean << " [" << visible_edges_min << ", " << visible_edges_max << "], "
     << initial_correspondences << " initial correspondences, render " << std::setprecision(1) << render_ms_mean
     << " ms/frame";
@@ -119,6 +119,8 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   Check(options.odometry_noise_m >= 0 && options.odometry_noise_deg >= 0, "odometry noise must be >= 0");
   Check(options.drop_fraction >= 0 && options.drop_fraction < 1, "--drop must be in [0, 1)");
   Check(options.clutter_density >= 0, "--clutter must be >= 0");
+  Check(options.stripes.inset_m >= 0 && std::isfinite(options.stripes.inset_m), "--stripes must be >= 0");
+  Check(options.stripes.width_m > 0 && std::isfinite(options.stripes.width_m), "--stripe-width must be > 0");
   Check(options.initial_correspondences >= 0, "initial correspondences must be >= 0");
   if (options.noise_sigma) Check(*options.noise_sigma >= 0, "--noise must be >= 0");
   if (options.blur_sigma_px) Check(*options.blur_sigma_px >= 0, "--blur must be >= 0");
@@ -145,6 +147,7 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
   summary.model_edges = static_cast<int>(model.edges.size());
   summary.model_faces = static_cast<int>(model.faces.size());
   summary.clutter_boxes = AddClutter(&scene, site.clutter, options.clutter_density, options.seed);
+  summary.stripes = AddBorderStripes(&scene, model, options.stripes);
   summary.scene_faces = static_cast<int>(scene.faces.size());
 
   if (options.odometry_yaw_scale) {
@@ -269,6 +272,8 @@ RunSummary GenerateRun(const Site& site, const RunOptions& options, const fs::pa
          << ", to_position: " << options.kidnaps[i].to_position << "}";
   }
   meta << "]\nclutter_density: " << Num(options.clutter_density) << "\nclutter_boxes: " << summary.clutter_boxes
+       << "\nstripe_inset_m: " << Num(options.stripes.inset_m) << "\nstripe_width_m: " << Num(options.stripes.width_m)
+       << "\nstripes: " << summary.stripes
        << "\nnoise_sigma: " << Num(render.noise_sigma) << "\nblur_sigma_px: " << Num(render.blur_sigma_px)
        << "\nlight_factor: " << Num(render.light_factor) << "\ncamera_height_m: " << Num(mount.height_m)
        << "\ntilt_deg: " << Num(mount.tilt_deg) << "\ndistortion: [";

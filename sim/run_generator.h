@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/io/sequence.h"
+#include "sim/border_stripes.h"
 #include "sim/site.h"
 
 namespace ulysse::sim {
@@ -33,6 +34,7 @@ struct RunOptions {
   double odometry_noise_deg = 0.1;  // per step, std-dev of the yaw
   double drop_fraction = 0;         // of frames after the first left out of frames.txt
   double clutter_density = 1.0;     // scales the site's clutter regions (0 = none)
+  BorderStripes stripes;            // paint inside the model faces' borders (inset 0 = none)
   std::uint64_t seed = 1;           // everything random in the run
   // Overrides of the site's defaults (unset = the site's / RenderOptions').
   std::optional<double> noise_sigma;     // gray levels
@@ -55,6 +57,7 @@ struct RunSummary {
   int model_vertices = 0, model_edges = 0, model_faces = 0;
   int scene_faces = 0;     // rendered, clutter included
   int clutter_boxes = 0;
+  int stripes = 0;         // painted quads (BorderStripes)
   int initial_correspondences = 0;
   double visible_edges_mean = 0;  // model edges with a visible piece, per written frame
   int visible_edges_min = 0, visible_edges_max = 0;

@@ -122,6 +122,12 @@ const bool kRegistered = ulysse::cli::RegisterCommand([](CLI::App& app) {
   sub->add_option("--light", o->light, "Lighting factor (< 1 darker; default 1)")->check(ulysse::cli::Positive());
   sub->add_option("--clutter", o->run.clutter_density, "Clutter density factor (0: none; default 1)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--stripes", o->run.stripes.inset_m,
+                  "Paint a stripe this far (m) inside every border of the model's faces, rendered only "
+                  "(lines parallel to the model edges that are not theirs; default 0: none)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--stripe-width", o->run.stripes.width_m, "Width of the painted stripes, m")
+      ->capture_default_str()->check(ulysse::cli::Positive());
   sub->add_option("--distortion", o->distortion, "Override the lens: k1 [k2 p1 p2 k3]")->expected(1, 5);
   sub->add_option("--camera-height", o->camera_height, "Camera height above the floor, m (default: the site's)")
       ->check(ulysse::cli::Positive());
