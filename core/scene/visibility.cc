@@ -54,6 +54,34 @@ bool InsidePolygon(const Vector2& p, const std::vector<Vector2>& poly) {
   return inside;
 }
 
+// VisibleEdge::face_side of edge `e` (camera-frame ends A, B). A face's
+// interior lies left of each of its sides walked in winding order, seen from
+// its normal: n x (side direction) points into it. In the image, q lies left
+// of the projected A -> B when (A x B) . q > 0 (pinhole, both in front).
+int FaceSide(const SiteModel& model, const ModelEdge& e, const std::vector<ProjectedFace>& faces,
+             const Vector3& A, const Vector3& B) {
+  const Vector3 m = A.cross(B);
+  int left = 0, right = 0;
+  for (int f : e.faces) {
+    const ProjectedFace& pf = faces[f];
+    const std::vector<int>& poly = model.faces[f].vertices;
+    if (!pf.front || poly.size() < 3) continue;
+    double along = 0;  // +1: the face walks v1 -> v2, -1: v2 -> v1
+    for (size_t k = 0; k < poly.size() && along == 0; ++k) {
+      const int a = poly[k], b = poly[(k + 1) % poly.size()];
+      if (a == e.v1 && b == e.v2) along = 1;
+      if (a == e.v2 && b == e.v1) along = -1;
+    }
+    if (along == 0) continue;
+    const double side = m.dot(pf.normal.cross(along * (B - A)));
+    if (side > 0) ++left;
+    if (side < 0) ++right;
+  }
+  if (left > 0 && right == 0) return 1;
+  if (right > 0 && left == 0) return -1;
+  return 0;
+}
+
 }  // namespace
 
 std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& camera, const Rigid3& cam_from_world,
@@ -120,6 +148,7 @@ std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& came
       continue;
     }
     const Vector3 D = B - A;
+    const int face_side = FaceSide(model, e, faces, A, B);
 
     hidden.clear();
     if (options.occlusion) {
@@ -178,6 +207,7 @@ std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& came
       piece.P2 = W1 + to * WD;
       piece.p1 = project(A + from * D);
       piece.p2 = project(A + to * D);
+      piece.face_side = face_side;
       if ((piece.p2 - piece.p1).norm() < options.min_length_px) return;
       out.push_back(piece);
     };

@@ -20,6 +20,10 @@ struct VisibleEdge {
   int edge_id = -1;
   Vector3 P1, P2;  // world endpoints of the visible piece
   Vector2 p1, p2;  // their ideal-pixel projections
+  // Where the faces it bounds that face the camera lie in the image: +1 left
+  // of p1 -> p2 (cross(p2 - p1, q - p1) > 0), -1 right, 0 on both sides (a
+  // crease seen from the front) or no face (a free line).
+  int face_side = 0;
 };
 
 // Pieces come in edge id order, then along the edge from v1 to v2 (P1 is the

@@ -674,7 +674,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     return filter_.Innovation(e.cam_from_world.Inverse(), ImageCovariance(e, icfg.pixel_sigma_floor));
   };
   const double gate = filter_.InnovationGate(icfg.innovation_gate_z);
-  auto consistent = [&](double nu) { return init || !icfg.enabled || !(nu > gate); };
+  // After a reset the prediction is the given pose with the reset
+  // uncertainty: an image that puts the camera far from it is not OK either.
+  auto consistent = [&](double nu) { return !icfg.enabled || !(nu > gate); };
 
   M4Outcome chosen;
   BasicVerdict verdict;
@@ -759,9 +761,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // --- Integrity ---------------------------------------------------------
   const Clock::time_point t_integrity = Clock::now();
   IntegrityFigures& fig = result.integrity;
-  fig.innovation_gate = init ? IntegrityFigures::kNaN : gate;
+  fig.innovation_gate = gate;
   Matrix6 image_cov = ImageCovariance(chosen, icfg.pixel_sigma_floor);
-  double nu = init ? IntegrityFigures::kNaN : innovation(chosen);
+  double nu = innovation(chosen);
 
   // Rivals: other poses that explain the image about as well.
   struct Rival {
@@ -870,7 +872,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   if (verdict.status == TrackStatus::kDegraded) AddReason(&reasons, verdict.reason);
   if (icfg.enabled) {
     if (!is_consistent) {
-      AddReason(&reasons, std::string("inconsistent with the ") + (from_odometry ? "odometry" : "motion model") +
+      const char* prediction = init ? "given pose" : from_odometry ? "odometry" : "motion model";
+      AddReason(&reasons, std::string("inconsistent with the ") + prediction +
                               Format(": %.1f sigma > %.1f (the image puts the camera %.2f m and %.1f deg from "
                                      "the prediction)",
                                      nu, gate, PositionDistance(estimate, predicted),

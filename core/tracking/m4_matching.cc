@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
+#include "core/tracking/face_border.h"
 #include "core/tracking/m3_matching.h"
 
 namespace ulysse {
@@ -11,10 +13,17 @@ namespace ulysse {
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& o) {
-  std::vector<M4Match> pairs;
-  for (const VisibleEdge& v : visible) {
+  // Every passing (edge piece, segment) pair; each piece's pairs are contiguous.
+  std::vector<M4Match> all;
+  std::vector<std::pair<size_t, size_t>> range_of_piece(visible.size(), {0, 0});
+  for (size_t piece = 0; piece < visible.size(); ++piece) {
+    const VisibleEdge& v = visible[piece];
+    range_of_piece[piece].first = all.size();
     const double edge_length = (v.p2 - v.p1).norm();
-    if (edge_length < 1e-6) continue;
+    if (edge_length < 1e-6) {
+      range_of_piece[piece].second = all.size();
+      continue;
+    }
     const auto prev = previous.find(v.edge_id);
     for (size_t i = 0; i < segments.size(); ++i) {
       const Segment& s = segments[i];
@@ -43,7 +52,33 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
       m.match.P2 = v.P2;
       m.match.s1 = s.p1;
       m.match.s2 = s.p2;
-      pairs.push_back(m);
+      all.push_back(m);
+    }
+    range_of_piece[piece].second = all.size();
+  }
+  // The lowest cost of each segment over the edges: the edge that explains it.
+  std::vector<double> best_cost(segments.size(), std::numeric_limits<double>::infinity());
+  for (const M4Match& m : all) best_cost[m.segment_index] = std::min(best_cost[m.segment_index], m.cost);
+
+  std::vector<M4Match> pairs;
+  std::vector<int> kept;          // one piece's candidate segments not inside a face
+  std::vector<char> may_be_outer;  // ...that no other edge explains better
+  for (size_t piece = 0; piece < visible.size(); ++piece) {
+    const auto [begin, end] = range_of_piece[piece];
+    kept.clear();
+    may_be_outer.clear();
+    for (size_t k = begin; k < end; ++k) {
+      kept.push_back(all[k].segment_index);
+      may_be_outer.push_back(all[k].cost <= best_cost[all[k].segment_index] + 1e-9);
+    }
+    DropLinesInsideFace(visible[piece], segments, o.face_border, may_be_outer, &kept);
+    // `kept` is in the piece's order.
+    size_t j = 0;
+    for (size_t k = begin; k < end && j < kept.size(); ++k) {
+      if (kept[j] == all[k].segment_index) {
+        pairs.push_back(all[k]);
+        ++j;
+      }
     }
   }
   std::sort(pairs.begin(), pairs.end(),

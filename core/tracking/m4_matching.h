@@ -9,6 +9,7 @@
 #include "core/estimators/line_pose.h"
 #include "core/features/segment.h"
 #include "core/scene/visibility.h"
+#include "core/tracking/face_border.h"
 #include "core/tracking/tracker_config.h"
 
 namespace ulysse {
@@ -21,6 +22,7 @@ struct M4MatchOptions {
   bool check_gradient = true;      // against `previous` when the edge has an entry there
   double max_gradient_angle_deg = 45;
   double max_gradient_magnitude_ratio = 0.33;
+  FaceBorderOptions face_border;   // of an edge's candidates, those inside its face are refused
 };
 
 struct M4Match {
@@ -33,7 +35,9 @@ struct M4Match {
 // Best segment per visible edge (one segment per edge and one edge per
 // segment, greedily by cost; a segment may serve several collinear pieces of
 // its own edge). `previous`: the segments matched per edge at the previous
-// step, for the gradient test. Sorted by edge id.
+// step, for the gradient test. Of two candidates of an edge that run
+// parallel and close, the one inside the edge's face is refused
+// (face_border.h). Sorted by edge id.
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& options);

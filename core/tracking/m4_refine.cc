@@ -32,6 +32,7 @@ M4RefineOptions MakeM4RefineOptions(const TrackerConfig& cfg, bool init, bool pl
   o.match.min_length_px = cfg.m4.min_length_px;
   o.match.min_overlap_fraction = cfg.m4.min_overlap_fraction;
   o.match.check_gradient = cfg.m4.check_gradient && !init;
+  o.match.face_border = cfg.face_border;
   o.match.max_gradient_angle_deg = cfg.m3.match.max_gradient_angle_deg;
   o.match.max_gradient_magnitude_ratio = cfg.m3.match.max_gradient_magnitude_ratio;
   o.loop.max_distance_px = cfg.m4.max_distance_px * distance_scale;

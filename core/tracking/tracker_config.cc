@@ -217,6 +217,12 @@ const std::vector<Field>& Fields() {
     f.push_back(Int("status.min_matches_tracked", ULYSSE_REF(int, status.min_matches_tracked), 3));
     f.push_back(Dbl("status.max_error_tracked_px",
                     ULYSSE_REF(double, status.max_error_tracked_px), 0, true));
+    // face_border
+    f.push_back(Bool("face_border.enabled", ULYSSE_REF(bool, face_border.enabled)));
+    f.push_back(Dbl("face_border.min_gap_px", ULYSSE_REF(double, face_border.min_gap_px), 0, false));
+    f.push_back(Dbl("face_border.max_gap_px", ULYSSE_REF(double, face_border.max_gap_px), 0, true));
+    f.push_back(Dbl("face_border.max_angle_deg", ULYSSE_REF(double, face_border.max_angle_deg), 0, true));
+    f.push_back(Dbl("face_border.min_overlap_fraction", ULYSSE_REF(double, face_border.min_overlap_fraction), 0, false));
     // integrity
     f.push_back(Bool("integrity.enabled", ULYSSE_REF(bool, integrity.enabled)));
     f.push_back(Dbl("integrity.max_position_sigma_m", ULYSSE_REF(double, integrity.max_position_sigma_m), 0, true));

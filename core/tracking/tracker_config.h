@@ -6,6 +6,7 @@
 
 #include "core/features/detector.h"
 #include "core/estimators/line_pose.h"
+#include "core/tracking/face_border.h"
 #include "core/tracking/motion_filter.h"
 
 namespace YAML {
@@ -151,6 +152,7 @@ struct TrackerConfig {
   std::string strategy = "prediction-first";
   M3Options m3;
   M4Options m4;
+  FaceBorderOptions face_border;     // M4 refuses lines inside a face for its border edge
   StatusThresholds status;
   IntegrityOptions integrity;
   OdometryErrorModel odometry;

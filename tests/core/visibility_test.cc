@@ -88,6 +88,44 @@ TEST(Visibility, CubeFromOutsideShowsNineEdgesAndHidesTheBackOnes) {
   EXPECT_EQ(VisibleEdges(cube, cam, pose, no_cull).size(), 12u);
 }
 
+// The cube's edges seen from outside: the three between two visible faces
+// have faces on both sides in the image; the six of the outline have the
+// cube on one side, the side of its projected centre.
+TEST(Visibility, FaceSideIsTheSideOfTheVisibleFaces) {
+  const SiteModel cube = LoadCaoFromFiles({{"cube.cao", kCube}}, "cube.cao");
+  const Vector3 eye(2.1, -3.3, 2.6);
+  const Camera cam = DefaultSyntheticCamera();
+  const Rigid3 pose = LookAt(eye, Vector3(0.05, 0.02, -0.03));
+  const Vector2 centre = cam.ProjectIdeal(pose * Vector3::Zero());
+  int creases = 0, outline = 0;
+  for (const VisibleEdge& v : VisibleEdges(cube, cam, pose)) {
+    int front = 0;
+    for (int f : cube.edges[v.edge_id].faces) {
+      front += cube.faces[f].normal.dot(eye - cube.vertices[cube.faces[f].vertices[0]]) > 0;
+    }
+    if (front == 2) {
+      ++creases;
+      EXPECT_EQ(v.face_side, 0) << "edge " << v.edge_id;
+      continue;
+    }
+    ++outline;
+    const Vector2 d = v.p2 - v.p1, c = centre - v.p1;
+    const int centre_side = d.x() * c.y() - d.y() * c.x() > 0 ? 1 : -1;
+    EXPECT_EQ(v.face_side, centre_side) << "edge " << v.edge_id;
+  }
+  EXPECT_EQ(creases, 3);
+  EXPECT_EQ(outline, 6);
+  // A free line has no face.
+  const SiteModel with_line = CubeWithLine(Vector3(-1, -1, 1.5), Vector3(1, 1, 1.5));
+  bool seen_line = false;
+  for (const VisibleEdge& v : VisibleEdges(with_line, cam, pose)) {
+    if (!with_line.edges[v.edge_id].faces.empty()) continue;
+    seen_line = true;
+    EXPECT_EQ(v.face_side, 0);
+  }
+  EXPECT_TRUE(seen_line);
+}
+
 TEST(Visibility, LineBehindCubeSplitsIntoTwoPieces) {
   // Seen from (0, -5, 0), the line y = 2 is hidden where the ray crosses the
   // cube's front face |x| <= 0.5 at y = -0.5: |x| <= 0.5 * 7 / 4.5.

@@ -224,7 +224,7 @@ TEST(GlobalLocalization, FramesOfEachBuiltInSite) {
 // No pose at all: `ResetGlobal`, and the tracker finds itself from the images.
 TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
   sim::RunOptions options;
-  options.frames = 10;
+  options.frames = 20;
   options.seed = 16;
   const SimulatedRun run("airlock", options);
   auto localizer = run.MakeLocalizer();
@@ -238,7 +238,7 @@ TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
       ++ok_right;
     }
   }
-  EXPECT_GE(ok_right, 6);
+  EXPECT_GE(ok_right, 10);  // of 20 (12 on seed 16; the first two are confirming)
 }
 
 TEST(IntegrityText, SaysWhatDecidedAndLeavesOutWhatDoesNotApply) {
