@@ -9,57 +9,48 @@ namespace {
 
 enum : uint8_t { kMaybe = 0, kNot = 1, kEdge = 2 };
 
-}  // namespace
+// Sector of the gradient direction, in fixed point: tan(22.5 deg) << 15.
+constexpr int kShift = 15;
+constexpr int kTan22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);
 
-void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
-                          CannyScratch* scratch, cv::Mat* edges) {
+// Non-maximum suppression of one rectangle into the map (mapstep = cols + 2,
+// one border pixel all around), strong maxima pushed on the stack.
+void SuppressRegion(const cv::Mat& dx, const cv::Mat& dy, const cv::Rect& r, int low, int high,
+                    CannyScratch* scratch) {
   const int rows = dx.rows, cols = dx.cols;
-  edges->create(rows, cols, CV_8UC1);
-  // Squared thresholds compared with squared magnitudes, rounded as cv::Canny does.
-  double low_sq = std::min(32767.0, low_threshold), high_sq = std::min(32767.0, high_threshold);
-  if (low_sq > high_sq) std::swap(low_sq, high_sq);
-  if (low_sq > 0) low_sq *= low_sq;
-  if (high_sq > 0) high_sq *= high_sq;
-  const int low = cvFloor(low_sq), high = cvFloor(high_sq);
-
   const ptrdiff_t mapstep = cols + 2;
-  scratch->map.resize(static_cast<size_t>(mapstep) * (rows + 2));
-  scratch->magnitude.resize(3 * static_cast<size_t>(mapstep));
-  scratch->stack.clear();
   uint8_t* map = scratch->map.data();
   std::vector<int>& stack = scratch->stack;
-  std::memset(map, kNot, mapstep);
-  std::memset(map + mapstep * (rows + 1), kNot, mapstep);
-  // Rows above, at and below the one being suppressed.
+  // Rows above, at and below the one being suppressed, indexed by image
+  // column + 1; zero beyond the image.
   int* mag_rows[3] = {scratch->magnitude.data(), scratch->magnitude.data() + mapstep,
                       scratch->magnitude.data() + 2 * mapstep};
-  std::memset(mag_rows[0], 0, mapstep * sizeof(int));
-
-  // Sector of the gradient direction, in fixed point: tan(22.5 deg) << 15.
-  constexpr int kShift = 15;
-  constexpr int kTan22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);
-  for (int i = 0; i <= rows; ++i) {
-    int* norm = mag_rows[(i > 0) + 1] + 1;
-    if (i < rows) {
-      const short* gx = dx.ptr<short>(i);
-      const short* gy = dy.ptr<short>(i);
-      for (int j = 0; j < cols; ++j) norm[j] = int(gx[j]) * gx[j] + int(gy[j]) * gy[j];
-      norm[-1] = norm[cols] = 0;
-    } else {
-      std::memset(norm - 1, 0, mapstep * sizeof(int));
+  const int x0 = r.x, x1 = r.x + r.width;
+  const int m0 = std::max(0, x0 - 1), m1 = std::min(cols, x1 + 1);
+  auto fill = [&](int* ring_row, int y) {
+    int* norm = ring_row + 1;
+    norm[x0 - 1] = norm[x1] = 0;
+    if (y < 0 || y >= rows) {
+      std::memset(norm + m0, 0, (m1 - m0) * sizeof(int));
+      return;
     }
-    if (i == 0) continue;  // the ring needs the row below the first one
-
-    uint8_t* out = map + mapstep * i + 1;
-    out[-1] = out[cols] = kNot;
+    const short* gx = dx.ptr<short>(y);
+    const short* gy = dy.ptr<short>(y);
+    for (int j = m0; j < m1; ++j) norm[j] = int(gx[j]) * gx[j] + int(gy[j]) * gy[j];
+  };
+  fill(mag_rows[0], r.y - 1);
+  fill(mag_rows[1], r.y);
+  for (int i = r.y; i < r.y + r.height; ++i) {
+    fill(mag_rows[2], i + 1);
+    uint8_t* out = map + mapstep * (i + 1) + 1;
     const int* mag = mag_rows[1] + 1;
     const ptrdiff_t below = mag_rows[2] - mag_rows[1], above = mag_rows[0] - mag_rows[1];
-    const short* gx = dx.ptr<short>(i - 1);
-    const short* gy = dy.ptr<short>(i - 1);
+    const short* gx = dx.ptr<short>(i);
+    const short* gy = dy.ptr<short>(i);
     bool left_pushed = false;
-    for (int j = 0; j < cols; ++j) {
+    for (int j = x0; j < x1; ++j) {
       // Most pixels are far from any edge: a run of 8 weak ones at once.
-      if (j + 8 <= cols) {
+      if (j + 8 <= x1) {
         bool any = false;
         for (int k = 0; k < 8; ++k) any |= mag[j + k] > low;
         if (!any) {
@@ -104,8 +95,40 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_thres
     }
     std::rotate(mag_rows, mag_rows + 1, mag_rows + 3);
   }
+}
+
+}  // namespace
+
+void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
+                          CannyScratch* scratch, cv::Mat* edges, const std::vector<cv::Rect>* regions) {
+  const int rows = dx.rows, cols = dx.cols;
+  edges->create(rows, cols, CV_8UC1);
+  // Squared thresholds compared with squared magnitudes, rounded as cv::Canny does.
+  double low_sq = std::min(32767.0, low_threshold), high_sq = std::min(32767.0, high_threshold);
+  if (low_sq > high_sq) std::swap(low_sq, high_sq);
+  if (low_sq > 0) low_sq *= low_sq;
+  if (high_sq > 0) high_sq *= high_sq;
+  const int low = cvFloor(low_sq), high = cvFloor(high_sq);
+
+  const ptrdiff_t mapstep = cols + 2;
+  scratch->map.resize(static_cast<size_t>(mapstep) * (rows + 2));
+  scratch->magnitude.resize(3 * static_cast<size_t>(mapstep));
+  scratch->stack.clear();
+  uint8_t* map = scratch->map.data();
+  // Outside the regions (and on the border) nothing is an edge.
+  std::memset(map, kNot, scratch->map.size());
+  const cv::Rect image(0, 0, cols, rows);
+  if (regions) {
+    for (const cv::Rect& r : *regions) {
+      const cv::Rect inside = r & image;
+      if (!inside.empty()) SuppressRegion(dx, dy, inside, low, high, scratch);
+    }
+  } else {
+    SuppressRegion(dx, dy, image, low, high, scratch);
+  }
 
   // Hysteresis: every candidate 8-connected to a strong one is an edge.
+  std::vector<int>& stack = scratch->stack;
   const ptrdiff_t ring[8] = {-1, 1, -mapstep - 1, -mapstep, -mapstep + 1, mapstep - 1, mapstep, mapstep + 1};
   while (!stack.empty()) {
     const int k = stack.back();

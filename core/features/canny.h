@@ -21,7 +21,13 @@ struct CannyScratch {
 // `dx`, `dy`: CV_16SC1 of one size (at least 1x1). Thresholds on the gradient
 // magnitude, as cv::Canny's. `edges` becomes CV_8UC1 of that size, 255 on
 // edge pixels (its buffer is reused when it has that size already).
+// `regions` (disjoint rectangles inside the image; null: the whole image):
+// only their pixels can be edges, and the derivatives need to be right only
+// there and one pixel around (the suppression looks at the neighbours). An
+// edge pixel found inside a region is one the whole image's Canny finds,
+// unless the chain of weak pixels linking it to a strong one leaves the
+// regions.
 void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
-                          CannyScratch* scratch, cv::Mat* edges);
+                          CannyScratch* scratch, cv::Mat* edges, const std::vector<cv::Rect>* regions = nullptr);
 
 }  // namespace ulysse

@@ -20,11 +20,24 @@ class ChainDetector : public SegmentDetector {
   }
 
   void DetectInto(const cv::Mat& image, DetectionScratch* scratch, std::vector<Segment>* segments) const override {
+    DetectWithin(image, nullptr, scratch, segments);
+  }
+
+  void DetectInMaskInto(const cv::Mat& image, const DetectionMask& mask, DetectionScratch* scratch,
+                        std::vector<Segment>* segments) const override {
+    DetectWithin(image, &mask, scratch, segments);
+  }
+
+  bool SupportsMask() const override { return options_.edge_operator == "canny"; }
+
+ private:
+  void DetectWithin(const cv::Mat& image, const DetectionMask* mask, DetectionScratch* scratch,
+                    std::vector<Segment>* segments) const {
     segments->clear();
     const cv::Mat gray = ToGray(image, &scratch->gray);
     if (gray.empty() || gray.rows < 3 || gray.cols < 3) return;
     EdgePoints& points = scratch->points;
-    if (!DetectEdgePoints(gray, options_, &scratch->edge_buffers, &points)) return;
+    if (!DetectEdgePoints(gray, options_, &scratch->edge_buffers, &points, mask)) return;
     // A curve shorter than the shortest wanted segment cannot give one.
     const int min_pixels = std::max(2, static_cast<int>(std::floor(options_.min_length_px)));
     const EdgeCurves& curves = scratch->curves;
@@ -48,7 +61,6 @@ class ChainDetector : public SegmentDetector {
     FinishSegments(gray, options_.min_length_px, segments);
   }
 
- private:
   // Refit only on points this close to the first fit: corners are rounded by
   // the edge operator over a pixel or two.
   static constexpr double kInlierPx = 1.0;

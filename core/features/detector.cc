@@ -1,4 +1,4 @@
-// MakeDetector: the detectors by name; the default DetectInto.
+// MakeDetector: the detectors by name; the default DetectInto and DetectInMaskInto.
 #include "core/features/detector.h"
 
 #include "core/features/chain_detector.h"
@@ -8,6 +8,11 @@ namespace ulysse {
 
 void SegmentDetector::DetectInto(const cv::Mat& gray, DetectionScratch*, std::vector<Segment>* segments) const {
   *segments = Detect(gray);
+}
+
+void SegmentDetector::DetectInMaskInto(const cv::Mat& gray, const DetectionMask&, DetectionScratch* scratch,
+                                       std::vector<Segment>* segments) const {
+  DetectInto(gray, scratch, segments);
 }
 
 std::vector<std::string> DetectorNames() { return {"chain", "lsd", "edlines", "fld"}; }

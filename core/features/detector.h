@@ -35,6 +35,7 @@ struct DetectorOptions {
 };
 
 struct DetectionScratch;  // detection_scratch.h
+class DetectionMask;      // detection_mask.h
 
 class SegmentDetector {
  public:
@@ -48,6 +49,13 @@ class SegmentDetector {
   // that size. The OpenCV detectors (and Deriche gradients) still allocate
   // inside OpenCV. A scratch serves one call at a time.
   virtual void DetectInto(const cv::Mat& gray, DetectionScratch* scratch, std::vector<Segment>* segments) const;
+  // The segments whose edge pixels lie in `mask`'s regions (a mask of the
+  // image's size; another size: the whole image), as DetectInto. Only
+  // "chain" with Canny edges restricts its work to the mask (SupportsMask);
+  // the others detect in the whole image.
+  virtual void DetectInMaskInto(const cv::Mat& gray, const DetectionMask& mask, DetectionScratch* scratch,
+                                std::vector<Segment>* segments) const;
+  virtual bool SupportsMask() const { return false; }
 };
 
 // Names accepted by MakeDetector.

@@ -40,10 +40,80 @@ inline double Magnitude(const EdgePoints& p, int x, int y) {
   return std::sqrt(gx * gx + gy * gy);
 }
 
+// The rows [top, bottom) that the regions grown by `margin` cover, merged
+// where they touch or overlap.
+std::vector<std::pair<int, int>> RowStrips(const std::vector<cv::Rect>& regions, int margin, int rows) {
+  std::vector<std::pair<int, int>> strips;
+  for (const cv::Rect& r : regions) strips.emplace_back(std::max(0, r.y - margin), std::min(rows, r.y + r.height + margin));
+  std::sort(strips.begin(), strips.end());
+  std::vector<std::pair<int, int>> merged;
+  for (const auto& s : strips) {
+    if (!merged.empty() && s.first <= merged.back().second) {
+      merged.back().second = std::max(merged.back().second, s.second);
+    } else {
+      merged.push_back(s);
+    }
+  }
+  return merged;
+}
+
+// cv::Sobel(src, d, CV_16S, 1, 0 | 0, 1, 3, 1, 0, BORDER_REPLICATE) of the
+// pixels in `r` only (exact integers: the same values).
+void SobelRegion(const cv::Mat& src, const cv::Rect& r, cv::Mat* dx, cv::Mat* dy) {
+  const int cols = src.cols, rows = src.rows;
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const uchar* a = src.ptr<uchar>(std::max(y - 1, 0));
+    const uchar* b = src.ptr<uchar>(y);
+    const uchar* c = src.ptr<uchar>(std::min(y + 1, rows - 1));
+    short* gx = dx->ptr<short>(y);
+    short* gy = dy->ptr<short>(y);
+    auto at = [&](int x) {
+      const int l = std::max(x - 1, 0), h = std::min(x + 1, cols - 1);
+      gx[x] = static_cast<short>((a[h] - a[l]) + 2 * (b[h] - b[l]) + (c[h] - c[l]));
+      gy[x] = static_cast<short>((c[l] - a[l]) + 2 * (c[x] - a[x]) + (c[h] - a[h]));
+    };
+    const int x0 = r.x, x1 = r.x + r.width;
+    const int inner0 = std::max(x0, 1), inner1 = std::min(x1, cols - 1);
+    if (x0 < inner0) at(x0);
+    for (int x = inner0; x < inner1; ++x) {
+      gx[x] = static_cast<short>((a[x + 1] - a[x - 1]) + 2 * (b[x + 1] - b[x - 1]) + (c[x + 1] - c[x - 1]));
+      gy[x] = static_cast<short>((c[x - 1] - a[x - 1]) + 2 * (c[x] - a[x]) + (c[x + 1] - a[x + 1]));
+    }
+    for (int x = std::max(inner1, x0); x < x1; ++x) at(x);
+  }
+}
+
 }  // namespace
 
 bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePointBuffers* buffers,
-                      EdgePoints* out) {
+                      EdgePoints* out, const DetectionMask* mask) {
+  const bool masked = mask && mask->width() == gray.cols && mask->height() == gray.rows;
+  if (options.edge_operator == "canny" && masked) {
+    // The suppression needs each region's derivatives and a pixel around
+    // them, Sobel the blurred image a pixel around that. OpenCV's blur runs
+    // on whole-width strips of rows (a call per small region would cost more
+    // than it saves) and reads the image's own rows around them, so the
+    // values are the whole image's.
+    const cv::Mat* smooth = &gray;
+    if (options.blur_sigma > 0) {
+      buffers->smooth.create(gray.size(), CV_8UC1);
+      for (const auto& [top, bottom] : RowStrips(mask->regions(), 2, gray.rows)) {
+        const cv::Rect strip(0, top, gray.cols, bottom - top);
+        cv::Mat dst = buffers->smooth(strip);
+        cv::GaussianBlur(gray(strip), dst, cv::Size(0, 0), options.blur_sigma, 0, cv::BORDER_REPLICATE);
+      }
+      smooth = &buffers->smooth;
+    }
+    out->dx.create(gray.size(), CV_16SC1);
+    out->dy.create(gray.size(), CV_16SC1);
+    const cv::Rect image(0, 0, gray.cols, gray.rows);
+    for (const cv::Rect& r : mask->regions()) {
+      SobelRegion(*smooth, (r + cv::Size(2, 2) - cv::Point(1, 1)) & image, &out->dx, &out->dy);
+    }
+    CannyFromDerivatives(out->dx, out->dy, options.canny_low, options.canny_high, &buffers->canny, &out->edges,
+                         &mask->regions());
+    return true;
+  }
   if (options.edge_operator == "canny") {
     // The buffer never takes `gray` itself: blurring the next image into it
     // would then alter this caller's image.

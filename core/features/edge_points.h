@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/features/canny.h"
+#include "core/features/detection_mask.h"
 #include "core/features/detector.h"
 #include "core/geometry/rigid3.h"
 
@@ -25,9 +26,13 @@ struct EdgePointBuffers {
 };
 
 // `gray` is a non-empty CV_8UC1 of at least 3x3. Returns false for an unknown
-// options.edge_operator.
+// options.edge_operator. With a `mask` of the image's size (Canny only; the
+// Deriche filters are recursive over whole rows and columns and ignore it),
+// edge points only inside its regions, where the derivatives are those of the
+// whole image (each region filtered with the image's pixels around it); out's
+// derivatives are left undefined farther than a pixel from the regions.
 bool DetectEdgePoints(const cv::Mat& gray, const DetectorOptions& options, EdgePointBuffers* buffers,
-                      EdgePoints* out);
+                      EdgePoints* out, const DetectionMask* mask = nullptr);
 
 // Sub-pixel position of the edge pixel (x, y): parabola through the gradient
 // magnitudes across the edge (quantised gradient direction), offset clamped to
