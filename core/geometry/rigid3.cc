@@ -42,4 +42,10 @@ Vector3 RotationVector(const Matrix3& R) {
   return aa.axis() * aa.angle();
 }
 
+Matrix3 Skew(const Vector3& v) {
+  Matrix3 m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
 }  // namespace ulysse

@@ -40,6 +40,8 @@ double PositionDistance(const Rigid3& world_from_cam_a, const Rigid3& world_from
 
 // Rotation of `angle_rad` about the unit `axis`.
 Matrix3 AxisAngle(const Vector3& axis, double angle_rad);
+// The cross-product matrix: Skew(v) * x = v.cross(x).
+Matrix3 Skew(const Vector3& v);
 // Rodrigues vector (axis * angle) of R.
 Vector3 RotationVector(const Matrix3& R);
 

@@ -9,12 +9,6 @@
 namespace ulysse {
 namespace {
 
-Matrix3 Skew(const Vector3& v) {
-  Matrix3 m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
 Vector3 RotationVectorOf(const Eigen::Quaterniond& q) { return RotationVector(q.toRotationMatrix()); }
 
 // Prior of the calibration: the middle of the plausible range of true /
