@@ -395,6 +395,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   f->set_distance_since_fused_m(s.filter.distance_since_fused_m);
   out->set_previous_fused(s.previous_fused);
   out->set_previous_passed(s.previous_passed);
+  if (std::isfinite(s.prediction_error_px)) out->set_prediction_error_px(s.prediction_error_px);
   if (s.has_trusted) FromRigid3(s.last_trusted, out->mutable_last_trusted());
   out->set_last_trusted_step(s.last_trusted_step);
   out->set_last_trusted_time(s.last_trusted_time);
@@ -469,6 +470,13 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   }
   state.previous_fused = s.previous_fused();
   state.previous_passed = s.previous_passed();
+  if (s.has_prediction_error_px()) {
+    if (!(std::isfinite(s.prediction_error_px()) && s.prediction_error_px() >= 0)) {
+      *error = "state.prediction_error_px must be finite and >= 0";
+      return false;
+    }
+    state.prediction_error_px = s.prediction_error_px();
+  }
   if (s.has_last_trusted()) {
     if (!ToRigid3(s.last_trusted(), "state.last_trusted", &state.last_trusted, error)) return false;
     state.has_trusted = true;

@@ -237,6 +237,7 @@ int RunTrack(const TrackOptions& o) {
                          {"path", r.path},
                          {"matched", r.matched.size()},
                          {"segments", r.segments},
+                         {"detection_coverage", r.detection_coverage},
                          {"visible_edges", r.visible_edges},
                          {"mean_error_px", r.mean_error_px},
                          {"m3", {{"candidates", r.m3_candidates}, {"triplets", r.m3_triplets},

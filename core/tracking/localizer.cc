@@ -10,6 +10,7 @@
 
 #include "core/base/stopwatch.h"
 #include "core/features/frame_segments.h"
+#include "core/tracking/detection_bands.h"
 #include "core/tracking/m3_search.h"
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
@@ -205,6 +206,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.confirm_remaining = 0;
   state_.unverified_remaining = 0;
   state_.previous_fused = false;
+  state_.prediction_error_px = IntegrityFigures::kNaN;
   filter_.Reset(world_from_cam, ResetCovariance());
   state_.filter = filter_.state();
 }
@@ -234,10 +236,34 @@ void Localizer::SetCameraLevel(const CameraLevel& level) {
   relocalizer_.reset();
 }
 
-std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray, DetectionScratch* scratch) const {
+std::vector<Segment> Localizer::DetectSegments(const cv::Mat& gray, DetectionScratch* scratch,
+                                               const DetectionMask* mask) const {
   std::vector<Segment> segments;
-  DetectFrameSegments(*detector_, camera_, gray, scratch, &segments);
+  DetectFrameSegments(*detector_, camera_, gray, scratch, &segments, mask);
   return segments;
+}
+
+double Localizer::PredictionError(const Rigid3& predicted, const Rigid3& estimate,
+                                  const std::vector<MatchedEdge>& matched) const {
+  const Rigid3 a = predicted.Inverse(), b = estimate.Inverse();
+  double largest = 0;
+  for (const MatchedEdge& me : matched) {
+    for (const int v : {me.point_i, me.point_j}) {
+      if (v < 0 || v >= static_cast<int>(model_->vertices.size())) continue;
+      const Vector3 pa = a * model_->vertices[v], pb = b * model_->vertices[v];
+      if (!(pa.z() > 0 && pb.z() > 0)) continue;  // an end behind the camera: its piece is clipped
+      largest = std::max(largest, (camera_.ProjectIdeal(pa) - camera_.ProjectIdeal(pb)).norm());
+    }
+  }
+  const double decayed = std::isfinite(state_.prediction_error_px) ? 0.8 * state_.prediction_error_px : 0.0;
+  return std::max(largest, decayed);
+}
+
+bool Localizer::PredictionTrusted(bool init) const {
+  return config_.bands.enabled && detector_ && detector_->SupportsMask() && config_.strategy == "prediction-first" &&
+         !init && state_.initialized && !state_.global_pending && state_.candidates.empty() &&
+         filter_.state().valid && state_.previous_fused && state_.consecutive_lost == 0 &&
+         state_.consecutive_unfused == 0 && state_.confirm_remaining == 0 && state_.unverified_remaining == 0;
 }
 
 std::shared_ptr<const Relocalizer> Localizer::GetRelocalizer() const {
@@ -326,6 +352,7 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   state_.consecutive_lost = 0;
   state_.consecutive_unfused = 0;
   state_.previous_fused = false;
+  state_.prediction_error_px = IntegrityFigures::kNaN;
   state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
 }
 
@@ -425,6 +452,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     ++state_.consecutive_unfused;
     state_.previous_fused = false;
     state_.last_motion = Rigid3();
+    state_.prediction_error_px = IntegrityFigures::kNaN;
   };
   auto lost = [&](const std::string& reason) {
     set_lost(reason);
@@ -445,10 +473,34 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   if (gray.empty()) return lost("unsupported image type (" + std::to_string(image.channels()) + " channels)");
 
   // --- Detection --------------------------------------------------------
+  // A trusted prediction: only the bands around the edges it puts in view
+  // (detection_bands.h). The whole image again below whenever the bands'
+  // segments do not settle the frame by the prediction alone.
   const Clock::time_point t_detect = Clock::now();
-  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray, &detection_scratch_), {}};
+  bool banded = false;
+  if (PredictionTrusted(init)) {
+    VisibilityOptions vo;
+    vo.image_margin_px = 2 * cfg.bands.min_half_width_px;  // pieces just outside still have bands inside
+    const DetectionBands bands =
+        MarkDetectionBands(VisibleEdges(*model_, camera_, predicted.Inverse(), vo), camera_, predicted,
+                           filter_.ActiveCovariance(), cfg.m4.max_distance_px, state_.prediction_error_px, cfg.bands,
+                           &detection_mask_);
+    banded = bands.coverage <= cfg.bands.max_coverage;
+    if (banded) result.detection_coverage = bands.coverage;
+  }
+  FrameEvidence evidence{model_.get(), &camera_,
+                         DetectSegments(gray, &detection_scratch_, banded ? &detection_mask_ : nullptr), {}};
+  auto detect_everywhere = [&]() {
+    const Clock::time_point t = Clock::now();
+    evidence.segments = DetectSegments(gray, &detection_scratch_);
+    banded = false;
+    result.detection_coverage = 1.0;
+    result.segments = static_cast<int>(evidence.segments.size());
+    result.times.detect_ms += MsSince(t);
+  };
   result.segments = static_cast<int>(evidence.segments.size());
   result.times.detect_ms = MsSince(t_detect);
+  if (banded && evidence.segments.size() < 3) detect_everywhere();
   if (evidence.segments.size() < 3) {
     return lost("only " + std::to_string(evidence.segments.size()) +
                 " segments detected (blank or featureless image?)");
@@ -675,6 +727,25 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   };
   const double gate = filter_.InnovationGate(icfg.innovation_gate_z);
   auto consistent = [&](double nu) { return init || !icfg.enabled || !(nu > gate); };
+  // The estimate moved by the model's symmetries, where the prediction
+  // cannot exclude it (a cabinet along, the aisle seen from its other end):
+  // the starts of the symmetric rivals (integrity below).
+  auto symmetric_starts = [&](const M4Outcome& e) {
+    std::vector<Rigid3> starts;
+    if (!icfg.enabled || !e.valid) return starts;
+    const Rigid3 est = e.cam_from_world.Inverse();
+    const Matrix6 cov = ImageCovariance(e, icfg.pixel_sigma_floor);
+    for (const StructureSymmetry& sym : symmetries_) {
+      std::vector<Rigid3> moves = {sym.world_from_world};
+      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
+      for (const Rigid3& S : moves) {
+        const Rigid3 start = S * est;
+        if (state_.unverified_remaining == 0 && filter_.Innovation(start, cov) > gate) continue;
+        starts.push_back(start);
+      }
+    }
+    return starts;
+  };
 
   M4Outcome chosen;
   BasicVerdict verdict;
@@ -693,7 +764,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (prediction_first) {
       from_prediction = run_m4(predicted, m4_prior);
       pred_verdict = judge(from_prediction);
-      if (pred_verdict.status == TrackStatus::kOk && consistent(innovation(from_prediction))) {
+      auto accepted = [&]() {
+        return pred_verdict.status == TrackStatus::kOk && consistent(innovation(from_prediction));
+      };
+      // The bands hold the evidence of the prediction's pose only: M3 and
+      // the rivals (whose support is compared with it) need the whole image.
+      if (banded && (!accepted() || !symmetric_starts(from_prediction).empty())) {
+        detect_everywhere();
+        from_prediction = run_m4(predicted, m4_prior);
+        pred_verdict = judge(from_prediction);
+      }
+      if (accepted()) {
         chosen = std::move(from_prediction);
         verdict = pred_verdict;
         result.path = "prediction";
@@ -790,17 +871,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       ++fig.rivals_checked;
       add_rival(run_m4(*m3.runner_up, m4));
     }
-    // The model's symmetries applied to the estimate, where the prediction
-    // cannot exclude them (a cabinet along, the aisle seen from its other end).
-    for (const StructureSymmetry& sym : symmetries_) {
-      std::vector<Rigid3> moves = {sym.world_from_world};
-      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
-      for (const Rigid3& S : moves) {
-        const Rigid3 start = S * est;
-        if (state_.unverified_remaining == 0 && filter_.Innovation(start, image_cov) > gate) continue;
-        ++fig.rivals_checked;
-        add_rival(run_m4(start, m4));
-      }
+    for (const Rigid3& start : symmetric_starts(chosen)) {
+      ++fig.rivals_checked;
+      add_rival(run_m4(start, m4));
     }
   }
   // A rival that the prediction accepts and that explains more of the image
@@ -938,6 +1011,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.last_motion = init ? Rigid3() : previous.Inverse() * estimate;
     state_.world_from_cam = estimate;
     state_.matched = result.matched;
+    state_.prediction_error_px = init ? IntegrityFigures::kNaN : PredictionError(predicted, estimate, result.matched);
     state_.previous_fused = true;
     state_.consecutive_unfused = 0;
     if (result.status == TrackStatus::kOk) {

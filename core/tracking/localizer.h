@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/features/detection_mask.h"
 #include "core/features/detection_scratch.h"
 #include "core/features/detector.h"
 #include "core/features/segment.h"
@@ -88,6 +89,9 @@ struct StepResult {
   std::vector<MatchedEdge> matched;
   double mean_error_px = 0;
   int segments = 0;                 // detected in the image
+  // Share of the image searched for them: 1 the whole image, less when only
+  // bands around the predicted edges were (TrackerConfig::bands).
+  double detection_coverage = 1.0;
   int visible_edges = 0;            // model edges visible at the final pose
   int m3_candidates = 0, m3_triplets = 0, m3_solutions = 0;
   int accumulator_peak = 0;         // votes of the winning cell (0: M3 did not run)
@@ -164,6 +168,12 @@ struct LocalizerState {
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
   std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart
+  // How far the prediction was from the fused estimate lately: the largest
+  // image displacement (ideal px) of a matched edge's end between the two
+  // poses, each frame's the larger of its own and 0.8 times the last; NaN
+  // until a fused frame followed a prediction (reset, LOST). The detection
+  // bands' width is capped by it (DetectionBandOptions).
+  double prediction_error_px = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Localizer {
@@ -212,7 +222,16 @@ class Localizer {
   const std::vector<StructureSymmetry>& symmetries() const { return symmetries_; }
 
  private:
-  std::vector<Segment> DetectSegments(const cv::Mat& gray, DetectionScratch* scratch) const;
+  std::vector<Segment> DetectSegments(const cv::Mat& gray, DetectionScratch* scratch,
+                                      const DetectionMask* mask = nullptr) const;
+  // The prediction is trusted enough to search only bands around the edges
+  // it puts in view: the previous frame's estimate was fused into the track
+  // (not LOST, not refused by the checks), nothing to confirm or tell apart;
+  // `init`: the step starts from a given pose.
+  bool PredictionTrusted(bool init) const;
+  // LocalizerState::prediction_error_px after a fused frame with these matches.
+  double PredictionError(const Rigid3& predicted, const Rigid3& estimate,
+                         const std::vector<MatchedEdge>& matched) const;
   // A pose of step `at_step` moved by the odometry of the steps since.
   Rigid3 BringToPresent(const Rigid3& world_from_cam, long long at_step) const;
   Matrix6 ResetCovariance() const;  // of a given pose (integrity.reset_*_sigma)
@@ -229,6 +248,7 @@ class Localizer {
   std::shared_ptr<const SegmentDetector> detector_;  // null when the config names none known
   std::string detector_error_;
   DetectionScratch detection_scratch_;  // Step's: no image-sized allocation per frame
+  DetectionMask detection_mask_;        // Step's bands
   mutable std::shared_ptr<const Relocalizer> relocalizer_;  // built on first use
   std::optional<RelocalizationRequest> pending_request_;
 };

@@ -257,6 +257,13 @@ const std::vector<Field>& Fields() {
     f.push_back(Int("relocalization.after_lost_frames", ULYSSE_REF(int, relocalization.after_lost_frames), 1));
     f.push_back(Int("relocalization.after_unfused_frames",
                     ULYSSE_REF(int, relocalization.after_unfused_frames), 1));
+    // detection bands
+    f.push_back(Bool("bands.enabled", ULYSSE_REF(bool, bands.enabled)));
+    f.push_back(Dbl("bands.sigma_scale", ULYSSE_REF(double, bands.sigma_scale), 0, false));
+    f.push_back(Dbl("bands.min_half_width_px", ULYSSE_REF(double, bands.min_half_width_px), 0, false));
+    f.push_back(Dbl("bands.observed_error_scale", ULYSSE_REF(double, bands.observed_error_scale), 0, false));
+    f.push_back(Dbl("bands.max_coverage", ULYSSE_REF(double, bands.max_coverage), 0, true));
+    f.push_back(Int("bands.tile_px", ULYSSE_REF(int, bands.tile_px), 4));
     return f;
   }();
   return fields;

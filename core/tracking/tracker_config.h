@@ -130,6 +130,30 @@ struct IntegrityOptions {
   double reset_rotation_sigma_deg = 2.0;
 };
 
+// Where a step looks for segments (core/tracking/detection_bands.h): while
+// the prediction is trusted (the previous frame OK, nothing to confirm), only
+// in bands around the model edges it puts in view; the whole image for M3,
+// after LOST, for global localization, and on any frame whose rivals are
+// checked or whose estimate from the bands is not accepted at once.
+struct DetectionBandOptions {
+  bool enabled = true;              // false: the whole image on every frame
+  // A band's half width: M4's m4.max_distance_px plus this many standard
+  // deviations of the prediction's uncertainty across the edge (the filter's
+  // covariance projected into the image), at least min_half_width_px...
+  double sigma_scale = 3.0;
+  double min_half_width_px = 16.0;
+  // ...the uncertainty term at most this many times the prediction's recent
+  // error (LocalizerState::prediction_error_px): the filter's covariance is
+  // the consistency gate's, and its constant-velocity floor (3 deg a step)
+  // spans the whole image while constant velocity predicts a smooth motion
+  // to a pixel or two. 0: the covariance alone.
+  double observed_error_scale = 3.0;
+  // Bands covering more of the image than this: the whole image (no gain,
+  // and a prediction that uncertain is hardly "trusted").
+  double max_coverage = 0.6;
+  int tile_px = 8;                  // the mask's tiles (image pixels)
+};
+
 // When and how the tracker finds itself again (core/tracking/relocalizer.h).
 struct RelocalizationOptions {
   // "inline": Step runs the global search itself when needed; "deferred":
@@ -156,6 +180,7 @@ struct TrackerConfig {
   OdometryErrorModel odometry;
   ConstantVelocityModel constant_velocity;
   RelocalizationOptions relocalization;
+  DetectionBandOptions bands;
 };
 
 // Overrides fields of *config from a YAML mapping (same keys as the file).
