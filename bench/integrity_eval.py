@@ -92,9 +92,12 @@ class Bench:
             return 0
         return run([self.a.ulysse, 'simulate', '--site', site_dir, '--out', out, '--quiet'] + args, out + '.sim.log')
 
+    def config_args(self):
+        return ['--config', self.a.config] if self.a.config else []
+
     def track(self, seq, report, extra=()):
         return run([self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose', '--report', report]
-                   + list(extra), report[:-5] + '.log')
+                   + self.config_args() + list(extra), report[:-5] + '.log')
 
     # ------------------------------------------------------------------ g
     def section_g(self):
@@ -180,12 +183,15 @@ class Bench:
             return None
         off = os.path.join(d, 'integrity_off.yaml')
         with open(off, 'w') as f:
+            # --config's keys too (they must not include integrity's).
+            if self.a.config:
+                f.write(open(self.a.config).read().rstrip('\n') + '\n')
             f.write('integrity:\n  enabled: false\n')
         on, offs = [], []
         for k in range(2):
             for enabled in (True, False):
                 report = os.path.join(d, 'cost_%s_%d.json' % ('on' if enabled else 'off', k))
-                extra = [] if enabled else ['--config', off]
+                extra = self.config_args() if enabled else ['--config', off]
                 run(['taskset', '-c', '0', self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose',
                      '--report', report] + extra, report[:-5] + '.log')
                 try:
@@ -372,6 +378,8 @@ def main():
     ap.add_argument('--teabox', default='', help='h: also teabox-blender (free motion)')
     ap.add_argument('--teabox-every', type=int, default=10)
     ap.add_argument('--reuse', action='store_true', help='keep sequences already simulated in --out')
+    ap.add_argument('--config', default='', help='tracker config YAML passed to every ulysse track '
+                    '(e.g. bands.enabled false, to compare with the default on the same sequences)')
     ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
     a = ap.parse_args()
     b = Bench(a)

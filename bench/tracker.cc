@@ -11,6 +11,10 @@
 //   BM_Step/<strategy>  Localizer::Step, strategy "prediction-first" (default)
 //                   or "m3" (the paper's M3 at every step); counters give the
 //                   median and 95th percentile of the step's own stage times.
+//   BM_Step/prediction-first/full-image  the same with bands.enabled false:
+//                   segments searched in the whole image on every frame
+//                   instead of bands around the predicted edges (issue 12
+//                   §2); "coverage" is the mean share of the image searched
 //   BM_Step/prediction-first/no-integrity  the same with integrity.enabled
 //                   false: the difference is what the checks cost (issue 10:
 //                   <= 0.5 ms); Google Benchmark interleaves nothing, so
@@ -230,14 +234,15 @@ void BM_M4Match(benchmark::State& state) {
 
 // One Step per iteration, cycling over frames 2..N, each from the state the
 // reference pass had before it.
-void BM_Step(benchmark::State& state, const std::string& strategy, bool integrity = true) {
+void BM_Step(benchmark::State& state, const std::string& strategy, bool integrity = true, bool bands = true) {
   const Fixture& f = *g_fixture;
   TrackerConfig config;
   config.strategy = strategy;
   config.integrity.enabled = integrity;
+  config.bands.enabled = bands;
   Localizer localizer(f.model, f.seq.camera, config, f.motion);
   std::vector<double> detect, m3, m4, total;
-  double matched = 0, error_px = 0;
+  double matched = 0, error_px = 0, coverage = 0;
   int lost = 0;
   size_t k = 0;
   const size_t n = f.frames.size() - 1;
@@ -254,6 +259,7 @@ void BM_Step(benchmark::State& state, const std::string& strategy, bool integrit
     total.push_back(r.times.total_ms);
     matched += static_cast<double>(r.matched.size());
     error_px += r.mean_error_px;
+    coverage += r.detection_coverage;
     lost += r.status == TrackStatus::kLost;
     ++k;
   }
@@ -263,6 +269,7 @@ void BM_Step(benchmark::State& state, const std::string& strategy, bool integrit
   const auto avg = [](double v) { return benchmark::Counter(v, benchmark::Counter::kAvgThreads); };
   state.counters["matched"] = avg(matched / count);
   state.counters["err_px"] = avg(error_px / count);
+  state.counters["coverage"] = avg(coverage / count);
   state.counters["lost"] = lost;
   state.counters["detect_p50"] = avg(Percentile(detect, 0.5));
   state.counters["detect_p95"] = avg(Percentile(detect, 0.95));
@@ -297,6 +304,9 @@ int main(int argc, char** argv) {
                                  [strategy](benchmark::State& s) { ulysse::BM_Step(s, strategy); })
         ->Unit(benchmark::kMillisecond);
   }
+  benchmark::RegisterBenchmark("BM_Step/prediction-first/full-image",
+                               [](benchmark::State& s) { ulysse::BM_Step(s, "prediction-first", true, false); })
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_Step/prediction-first/no-integrity",
                                [](benchmark::State& s) { ulysse::BM_Step(s, "prediction-first", false); })
       ->Unit(benchmark::kMillisecond);
