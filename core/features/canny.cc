@@ -140,10 +140,18 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low_thres
       }
     }
   }
-  for (int i = 0; i < rows; ++i) {
-    const uint8_t* in = map + mapstep * (i + 1) + 1;
-    uchar* row = edges->ptr<uchar>(i);
-    for (int j = 0; j < cols; ++j) row[j] = static_cast<uchar>(-(in[j] >> 1));
+  auto write = [&](const cv::Rect& r) {
+    for (int i = r.y; i < r.y + r.height; ++i) {
+      const uint8_t* in = map + mapstep * (i + 1) + 1;
+      uchar* row = edges->ptr<uchar>(i);
+      for (int j = r.x; j < r.x + r.width; ++j) row[j] = static_cast<uchar>(-(in[j] >> 1));
+    }
+  };
+  if (regions) {
+    edges->setTo(0);  // nothing outside the regions
+    for (const cv::Rect& r : *regions) write(r & image);
+  } else {
+    write(image);
   }
 }
 

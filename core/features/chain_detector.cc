@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/features/detection_mask.h"
 #include "core/features/detection_scratch.h"
 #include "core/features/detector_util.h"
 
@@ -41,7 +42,10 @@ class ChainDetector : public SegmentDetector {
     // A curve shorter than the shortest wanted segment cannot give one.
     const int min_pixels = std::max(2, static_cast<int>(std::floor(options_.min_length_px)));
     const EdgeCurves& curves = scratch->curves;
-    ChainEdgePixels(points.edges, min_pixels, &scratch->chains, &scratch->curves);
+    const bool masked = mask && mask->width() == gray.cols && mask->height() == gray.rows &&
+                        options_.edge_operator == "canny";
+    ChainEdgePixels(points.edges, min_pixels, &scratch->chains, &scratch->curves,
+                    masked ? &mask->regions() : nullptr);
     std::vector<Vector2>& subpixel = scratch->subpixel;
     for (int k = 0; k < curves.size(); ++k) {
       const int begin = curves.begin(k), end = curves.end(k);

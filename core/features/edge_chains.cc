@@ -11,7 +11,8 @@ enum : uint8_t { kBackground = 0, kFree = 1, kVisited = 2, kBlocked = 3 };
 
 }  // namespace
 
-void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch, EdgeCurves* curves) {
+void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch, EdgeCurves* curves,
+                     const std::vector<cv::Rect>* regions) {
   curves->points.clear();
   curves->starts.clear();
   if (edges.empty() || edges.type() != CV_8UC1) return;
@@ -20,16 +21,16 @@ void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch
   std::vector<uint8_t>& state = scratch->state;
   state.assign(static_cast<size_t>(w) * h, kBackground);
   // Edge pixels are a few percent of the image: list them (in raster order)
-  // in the one pass over it, and visit only them afterwards.
+  // in the one pass over it (or its regions), and visit only them afterwards.
   std::vector<int>& pixels = scratch->pixels;
   pixels.clear();
-  for (int y = 0; y < edges.rows; ++y) {
+  auto scan = [&](int y, int x0, int x1) {
     const uchar* row = edges.ptr<uchar>(y);
     const int base = (y + 1) * w + 1;
     uint8_t* out = &state[base];
-    int x = 0;
+    int x = x0;
     // Whole zero words are skipped 8 pixels at a time.
-    for (; x + 8 <= edges.cols; x += 8) {
+    for (; x + 8 <= x1; x += 8) {
       uint64_t word;
       std::memcpy(&word, row + x, sizeof word);
       if (word == 0) continue;
@@ -40,12 +41,30 @@ void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch
         }
       }
     }
-    for (; x < edges.cols; ++x) {
+    for (; x < x1; ++x) {
       if (row[x]) {
         out[x] = kFree;
         pixels.push_back(base + x);
       }
     }
+  };
+  if (regions) {
+    // Row by row, each row's regions from left to right: raster order, as
+    // over the whole image.
+    std::vector<cv::Rect>& sorted = scratch->regions;
+    sorted.clear();
+    const cv::Rect image(0, 0, edges.cols, edges.rows);
+    for (const cv::Rect& r : *regions) {
+      if (!(r & image).empty()) sorted.push_back(r & image);
+    }
+    std::sort(sorted.begin(), sorted.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.x < b.x; });
+    for (int y = 0; y < edges.rows; ++y) {
+      for (const cv::Rect& r : sorted) {
+        if (y >= r.y && y < r.y + r.height) scan(y, r.x, r.x + r.width);
+      }
+    }
+  } else {
+    for (int y = 0; y < edges.rows; ++y) scan(y, 0, edges.cols);
   }
   // Neighbours in circular order (for the crossing number) ...
   const int ring[8] = {-w, -w + 1, 1, w + 1, w, w - 1, -1, -w - 1};

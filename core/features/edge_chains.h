@@ -22,6 +22,7 @@ struct EdgeCurves {
 struct ChainScratch {
   std::vector<uint8_t> state;  // (rows + 2) x (cols + 2) pixel states
   std::vector<int> pixels, junctions, forward, backward;
+  std::vector<cv::Rect> regions;  // by x, for the scan
 };
 
 // `edges` is CV_8UC1, non-zero on edge pixels. Each curve is a list of
@@ -29,6 +30,9 @@ struct ChainScratch {
 // meet, by the crossing number of its 8-neighbourhood) and its edge neighbours
 // belong to no curve, so branches end there. Curves shorter than min_pixels are
 // dropped. Closed contours come out as one curve starting anywhere on them.
-void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch, EdgeCurves* curves);
+// `regions` (disjoint; null: the whole image): where `edges` may be non-zero;
+// only they are scanned, and the curves are the same.
+void ChainEdgePixels(const cv::Mat& edges, int min_pixels, ChainScratch* scratch, EdgeCurves* curves,
+                     const std::vector<cv::Rect>* regions = nullptr);
 
 }  // namespace ulysse
