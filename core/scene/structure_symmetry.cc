@@ -135,14 +135,15 @@ std::vector<StructureSymmetry> FindStructureSymmetries(const SiteModel& model, c
         const bool horizontal = std::abs(shift.dot(up)) <= tol;
         if (n >= o.min_shift_m && n <= o.max_shift_m && (!o.planar || horizontal) &&
             std::abs(shift.normalized().dot(p.dir)) < 0.999) {
-          auto& v = shift_votes[Bin(shift, 2 * tol)];
+          // try_emplace, not []: a default Eigen vector is uninitialised.
+          auto& v = shift_votes.try_emplace(Bin(shift, 2 * tol), Vector3::Zero(), 0).first->second;
           v.first += shift;
           ++v.second;
         }
         if (o.planar && horizontal) {
           Vector3 c = 0.5 * (p.mid + q.mid);
           c -= up * c.dot(up);
-          auto& v = centre_votes[Bin(c, 2 * tol)];
+          auto& v = centre_votes.try_emplace(Bin(c, 2 * tol), Vector3::Zero(), 0).first->second;
           v.first += c;
           ++v.second;
         }
