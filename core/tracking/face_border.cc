@@ -29,21 +29,16 @@ bool RunsBeyond(const VisibleEdge& edge, const Segment& inner, const Segment& ou
   return covered >= o.min_overlap_fraction * shorter;
 }
 
-void DropLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& segments, const FaceBorderOptions& o,
-                         const std::vector<char>& may_be_outer, std::vector<int>* candidates) {
-  if (!o.enabled || edge.face_side == 0 || candidates->size() < 2) return;
-  std::vector<int>& c = *candidates;
-  std::vector<char> inside(c.size(), 0);
+void MarkLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& segments, const FaceBorderOptions& o,
+                         const std::vector<int>& c, const std::vector<char>& may_be_outer,
+                         std::vector<char>* inside) {
+  inside->assign(c.size(), 0);
+  if (!o.enabled || edge.face_side == 0 || c.size() < 2) return;
   for (size_t i = 0; i < c.size(); ++i) {
-    for (size_t j = 0; j < c.size() && !inside[i]; ++j) {
-      if (i != j && may_be_outer[j] && RunsBeyond(edge, segments[c[i]], segments[c[j]], o)) inside[i] = 1;
+    for (size_t j = 0; j < c.size() && !(*inside)[i]; ++j) {
+      if (i != j && may_be_outer[j] && RunsBeyond(edge, segments[c[i]], segments[c[j]], o)) (*inside)[i] = 1;
     }
   }
-  size_t kept = 0;
-  for (size_t i = 0; i < c.size(); ++i) {
-    if (!inside[i]) c[kept++] = c[i];
-  }
-  c.resize(kept);
 }
 
 }  // namespace ulysse

@@ -26,12 +26,13 @@ struct FaceBorderOptions {
 bool RunsBeyond(const VisibleEdge& edge, const Segment& inner, const Segment& outer,
                 const FaceBorderOptions& options);
 
-// Removes from `candidates` (indices into `segments`, each a candidate for
-// `edge`) those that another of them runs beyond; only candidates with
-// may_be_outer[i] count as the line beyond (not one that another model edge
-// explains better: the far side of a thin door seen edge-on). Keeps the order.
-void DropLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& segments,
-                         const FaceBorderOptions& options, const std::vector<char>& may_be_outer,
-                         std::vector<int>* candidates);
+// Which of `candidates` (indices into `segments`, each a candidate for
+// `edge`) another of them runs beyond: (*inside)[i] for candidates[i]. Only
+// candidates with may_be_outer[i] count as the line beyond (not one that
+// another model edge explains better: the far side of a thin door seen
+// edge-on). All false when the edge's faces are on both sides or it has none.
+void MarkLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& segments,
+                         const FaceBorderOptions& options, const std::vector<int>& candidates,
+                         const std::vector<char>& may_be_outer, std::vector<char>* inside);
 
 }  // namespace ulysse

@@ -61,24 +61,20 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
   for (const M4Match& m : all) best_cost[m.segment_index] = std::min(best_cost[m.segment_index], m.cost);
 
   std::vector<M4Match> pairs;
-  std::vector<int> kept;          // one piece's candidate segments not inside a face
+  std::vector<int> candidates;    // one piece's segments
   std::vector<char> may_be_outer;  // ...that no other edge explains better
+  std::vector<char> inside;        // ...that lie inside the piece's face
   for (size_t piece = 0; piece < visible.size(); ++piece) {
     const auto [begin, end] = range_of_piece[piece];
-    kept.clear();
+    candidates.clear();
     may_be_outer.clear();
     for (size_t k = begin; k < end; ++k) {
-      kept.push_back(all[k].segment_index);
+      candidates.push_back(all[k].segment_index);
       may_be_outer.push_back(all[k].cost <= best_cost[all[k].segment_index] + 1e-9);
     }
-    DropLinesInsideFace(visible[piece], segments, o.face_border, may_be_outer, &kept);
-    // `kept` is in the piece's order.
-    size_t j = 0;
-    for (size_t k = begin; k < end && j < kept.size(); ++k) {
-      if (kept[j] == all[k].segment_index) {
-        pairs.push_back(all[k]);
-        ++j;
-      }
+    MarkLinesInsideFace(visible[piece], segments, o.face_border, candidates, may_be_outer, &inside);
+    for (size_t k = begin; k < end; ++k) {
+      if (!inside[k - begin]) pairs.push_back(all[k]);
     }
   }
   std::sort(pairs.begin(), pairs.end(),

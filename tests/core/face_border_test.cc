@@ -14,6 +14,19 @@ Segment Seg(const Vector2& a, const Vector2& b) { return MakeSegment(a, b); }
 
 // A horizontal model edge at y = 200 from x = 100 to 300, its face below it
 // in the image (y grows downwards: cross(p2 - p1, (0, 1)) > 0, the left side).
+// The candidates MarkLinesInsideFace keeps (not inside the face), in order.
+std::vector<int> Kept(const VisibleEdge& edge, const std::vector<Segment>& s, const std::vector<int>& candidates,
+                      const std::vector<char>& may_be_outer) {
+  std::vector<char> inside;
+  MarkLinesInsideFace(edge, s, FaceBorderOptions{}, candidates, may_be_outer, &inside);
+  EXPECT_EQ(inside.size(), candidates.size());
+  std::vector<int> kept;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (!inside[i]) kept.push_back(candidates[i]);
+  }
+  return kept;
+}
+
 VisibleEdge EdgeWithFaceBelow() {
   VisibleEdge v;
   v.edge_id = 7;
@@ -48,24 +61,18 @@ TEST(FaceBorder, OnlyAParallelLineCloseBeyondMakesALineInsideTheFace) {
   EXPECT_FALSE(RunsBeyond(edge, stripe, Seg({105, 197}, {295, 197}), off));
 }
 
-TEST(FaceBorder, DropsTheCandidatesInsideTheFaceAndKeepsTheOrder) {
+TEST(FaceBorder, MarksTheCandidatesInsideTheFace) {
   const VisibleEdge edge = EdgeWithFaceBelow();
   const std::vector<Segment> s = {Seg({110, 203}, {290, 203}),   // 0: inside, 3 px below the border
                                   Seg({105, 194}, {295, 194}),   // 1: 6 px above: outside, a background line
                                   Seg({100, 200}, {300, 200}),   // 2: the border
                                   Seg({120, 206}, {280, 206})};  // 3: inside
-  std::vector<int> candidates = {3, 2, 1, 0};
-  DropLinesInsideFace(edge, s, FaceBorderOptions{}, std::vector<char>(4, 1), &candidates);
   // 2 has 1 beyond it as well: of lines that all pass, only the outermost stays.
-  EXPECT_EQ(candidates, std::vector<int>({1}));
+  EXPECT_EQ(Kept(edge, s, {3, 2, 1, 0}, std::vector<char>(4, 1)), std::vector<int>({1}));
   // When another model edge explains line 1 better, it is not the border's
   // outer line: the border (2) stays, the lines inside it go.
-  std::vector<int> explained_elsewhere = {3, 2, 1, 0};
-  DropLinesInsideFace(edge, s, FaceBorderOptions{}, {1, 1, 0, 1}, &explained_elsewhere);
-  EXPECT_EQ(explained_elsewhere, std::vector<int>({2, 1}));
-  std::vector<int> alone = {0};
-  DropLinesInsideFace(edge, s, FaceBorderOptions{}, {1}, &alone);
-  EXPECT_EQ(alone, std::vector<int>({0}));  // nothing beyond it among the candidates
+  EXPECT_EQ(Kept(edge, s, {3, 2, 1, 0}, {1, 1, 0, 1}), std::vector<int>({2, 1}));
+  EXPECT_EQ(Kept(edge, s, {0}, {1}), std::vector<int>({0}));  // nothing beyond it among the candidates
 }
 
 TEST(FaceBorder, M4MatchesTheBorderNotTheCloserStripe) {
