@@ -117,6 +117,10 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
       reads_done_ = true;
       return Act(lock);
     }
+    // A read pending when the call was finished (cancelled, drained) can
+    // still bring a frame: it must not reach a worker, which would run after
+    // OnDone deleted this stream. The client gave the call up; it resends.
+    if (finished_ || broken_) return Act(lock);
     const uint64_t index = next_index_++;
     auto frame = std::make_shared<v1::Frame>(std::move(read_));
     read_.Clear();
@@ -214,37 +218,49 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   }
 
   // Decides under the lock, then starts the gRPC operations without it.
+  // Between the decision and the start another thread may find the call
+  // over (OnCancel): it must not Finish then, or the read started after it
+  // would land in a reactor that OnDone deletes. So Finish waits until no
+  // operation is being started, and the thread that started the last one
+  // looks again.
   void Act(std::unique_lock<std::mutex>& lock) {
-    if (finished_) return;
-    bool start_write = false, start_read = false, finish = false;
-    Status finish_status;
-    if (!writing_ && !broken_) {
-      auto it = done_.find(next_write_);
-      if (it != done_.end()) {
-        write_ = std::move(it->second);
-        done_.erase(it);
-        ++next_write_;
-        writing_ = true;
-        start_write = true;
+    for (;;) {
+      if (finished_) return;
+      bool start_write = false, start_read = false, finish = false;
+      Status finish_status;
+      if (!writing_ && !broken_) {
+        auto it = done_.find(next_write_);
+        if (it != done_.end()) {
+          write_ = std::move(it->second);
+          done_.erase(it);
+          ++next_write_;
+          writing_ = true;
+          start_write = true;
+        }
       }
+      const bool stop_reading = reads_done_ || draining_ || broken_;
+      if (!stop_reading && !reading_ && in_flight_ < owner_->max_pending_per_stream_) {
+        reading_ = true;
+        start_read = true;
+      }
+      const bool all_written = done_.empty() && !writing_;
+      if (stop_reading && in_flight_ == 0 && (all_written || broken_) && !writing_ && starting_ == 0) {
+        finished_ = true;
+        finish = true;
+        finish_status = broken_ ? Status(StatusCode::CANCELLED, "stream broken")
+                        : (draining_ && !reads_done_) ? kDraining : Status::OK;
+      }
+      if (!start_write && !start_read && !finish) return;
+      const int started = (start_write ? 1 : 0) + (start_read ? 1 : 0);
+      starting_ += started;
+      lock.unlock();
+      if (start_write) StartWrite(&write_);
+      if (start_read) StartRead(&read_);
+      if (finish) Finish(finish_status);
+      lock.lock();
+      starting_ -= started;
+      if (finish) return;
     }
-    const bool stop_reading = reads_done_ || draining_ || broken_;
-    if (!stop_reading && !reading_ && in_flight_ < owner_->max_pending_per_stream_) {
-      reading_ = true;
-      start_read = true;
-    }
-    const bool all_written = done_.empty() && !writing_;
-    if (stop_reading && in_flight_ == 0 && (all_written || broken_) && !writing_) {
-      finished_ = true;
-      finish = true;
-      finish_status = broken_ ? Status(StatusCode::CANCELLED, "stream broken")
-                      : (draining_ && !reads_done_) ? kDraining : Status::OK;
-    }
-    lock.unlock();
-    if (start_write) StartWrite(&write_);
-    if (start_read) StartRead(&read_);
-    if (finish) Finish(finish_status);
-    lock.lock();
   }
 
   GrpcService* owner_;
@@ -259,6 +275,7 @@ class FrameStream final : public grpc::ServerBidiReactor<v1::Frame, v1::Localiza
   int in_flight_ = 0;
   bool reading_ = false, writing_ = false, reads_done_ = false, draining_ = false, broken_ = false;
   bool finished_ = false;
+  int starting_ = 0;  // operations decided under the lock, being started outside it
   Status refusing_all_;
 };
 
