@@ -163,11 +163,18 @@ def main():
         else:
             for f in [float(x) for x in a.fractions.split()]:
                 point(max(1, int(round(f * alone_fps / a.rate))))
-            ok = [r for r in results.values() if r]
-            peak = max(r["processed_fps"] for r in ok)
-            sat = min(r["robots"] for r in ok if r["processed_fps"] >= 0.97 * peak)
-            point(max(1, int(round(sat * 0.5))))
-            point(int(round(sat * 1.5)))
+            # Half and 1.5x the saturating load; once more if one of them
+            # moved the peak (a noisy machine), so the ratios refer to it.
+            for _ in range(2):
+                ok = [r for r in results.values() if r]
+                peak = max(r["processed_fps"] for r in ok)
+                sat = min(r["robots"] for r in ok if r["processed_fps"] >= 0.97 * peak)
+                wanted = [max(1, int(round(sat * 0.5))), int(round(sat * 1.5))]
+                if all(n in results for n in wanted):
+                    break
+                for n in wanted:
+                    if n not in results:
+                        point(n)
     finally:
         server.terminate()
         server.wait()

@@ -400,6 +400,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   out->set_last_trusted_step(s.last_trusted_step);
   out->set_last_trusted_time(s.last_trusted_time);
   out->set_consecutive_unfused(s.consecutive_unfused);
+  out->set_unfused_doubtful(s.unfused_doubtful);
   out->set_confirm_remaining(s.confirm_remaining);
   out->set_unverified_remaining(s.unverified_remaining);
   out->set_global_pending(s.global_pending);
@@ -484,6 +485,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   state.last_trusted_step = s.last_trusted_step();
   state.last_trusted_time = s.last_trusted_time();
   state.consecutive_unfused = s.consecutive_unfused();
+  state.unfused_doubtful = s.unfused_doubtful();
   state.confirm_remaining = s.confirm_remaining();
   state.unverified_remaining = s.unverified_remaining();
   state.global_pending = s.global_pending();

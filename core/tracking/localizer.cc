@@ -203,6 +203,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
   state_.consecutive_unfused = 0;
+  state_.unfused_doubtful = 0;
   state_.confirm_remaining = 0;
   state_.unverified_remaining = 0;
   state_.previous_fused = false;
@@ -351,6 +352,7 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
   state_.consecutive_unfused = 0;
+  state_.unfused_doubtful = 0;
   state_.previous_fused = false;
   state_.prediction_error_px = IntegrityFigures::kNaN;
   state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
@@ -361,6 +363,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   StepResult result;
   ++state_.steps;
   pending_request_.reset();
+  const int doubtful_before = state_.unfused_doubtful;  // this frame doubts the belief if it counts one
   const TrackerConfig& cfg = config_;
   const IntegrityOptions& icfg = cfg.integrity;
   const bool planar = motion_.model == MotionModel::kPlanar;
@@ -450,6 +453,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.status = TrackStatus::kLost;
     ++state_.consecutive_lost;
     ++state_.consecutive_unfused;
+    ++state_.unfused_doubtful;
     state_.previous_fused = false;
     state_.last_motion = Rigid3();
     state_.prediction_error_px = IntegrityFigures::kNaN;
@@ -568,8 +572,11 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const RelocalizationOptions& ro = cfg.relocalization;
     if (ro.mode == "off") return;
     const bool lost_long = state_.consecutive_lost >= ro.after_lost_frames;
-    const bool rejected_long = state_.consecutive_unfused >= ro.after_unfused_frames &&
-                               state_.consecutive_unfused % ro.after_unfused_frames == 0;
+    // Refusals that doubt the belief, every after_unfused_frames of them; a
+    // refused fit of most of the predicted view (only too noisy) does not.
+    const bool rejected_long = state_.unfused_doubtful > doubtful_before &&
+                               state_.unfused_doubtful >= ro.after_unfused_frames &&
+                               state_.unfused_doubtful % ro.after_unfused_frames == 0;
     if (!lost_long && !rejected_long) return;
     if (ro.mode == "deferred") {
       result.wants_relocalization = true;
@@ -702,6 +709,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       set_lost("no pose yet: " + why);
       --state_.consecutive_lost;  // counted once
       --state_.consecutive_unfused;
+      --state_.unfused_doubtful;
     }
     return finish();
   }
@@ -927,6 +935,12 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                     (chosen.summary.mean_error_px > cfg.status.max_error_ok_px ||
                      chosen.coverage < icfg.min_coverage_ok);
   const bool fuse = is_consistent && !ambiguous && !(icfg.enabled && weak);
+  // Refused only for its error while it matches most of the visible edges
+  // where the belief puts them: the belief stands (paint or print beside a
+  // few edges does this), and a global search would only find its symmetric
+  // copies. After a kidnap the fit explains little of the view instead.
+  const bool noisy_fit_of_the_prediction = is_consistent && !ambiguous && weak &&
+                                           chosen.coverage >= cfg.relocalization.supporting_coverage;
   MotionFilter fused = filter_;
   if (fuse) {
     const Rigid3 previous_fused = previous;
@@ -1017,6 +1031,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.prediction_error_px = init ? IntegrityFigures::kNaN : PredictionError(predicted, estimate, result.matched);
     state_.previous_fused = true;
     state_.consecutive_unfused = 0;
+    state_.unfused_doubtful = 0;
     if (result.status == TrackStatus::kOk) {
       state_.has_trusted = true;
       state_.last_trusted = estimate;
@@ -1033,6 +1048,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.last_motion = Rigid3();
     state_.previous_fused = false;
     ++state_.consecutive_unfused;
+    if (!noisy_fit_of_the_prediction) ++state_.unfused_doubtful;
   }
   state_.status = result.status;
   state_.consecutive_lost = 0;

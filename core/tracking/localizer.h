@@ -160,6 +160,10 @@ struct LocalizerState {
   long long last_trusted_step = 0;
   double last_trusted_time = IntegrityFigures::kNaN;
   int consecutive_unfused = 0;          // frames in a row whose estimate did not join the track (LOST, refused)
+  // Of those, the ones that doubt the belief (LOST, inconsistent, ambiguous, a fit that explains
+  // too little of the view): they, not a precise-enough but noisy fit of most of the visible
+  // edges where the belief puts them, call for a global search.
+  int unfused_doubtful = 0;
   int confirm_remaining = 0;            // consistent frames still needed after a relocalization
   // After a pose chosen among ambiguous candidates: frames whose image still
   // has to tell the pose from its symmetric copies before it may be OK (the

@@ -263,6 +263,8 @@ const std::vector<Field>& Fields() {
     f.push_back(Int("relocalization.after_lost_frames", ULYSSE_REF(int, relocalization.after_lost_frames), 1));
     f.push_back(Int("relocalization.after_unfused_frames",
                     ULYSSE_REF(int, relocalization.after_unfused_frames), 1));
+    f.push_back(Dbl("relocalization.supporting_coverage",
+                    ULYSSE_REF(double, relocalization.supporting_coverage), 0, false));
     // detection bands
     f.push_back(Bool("bands.enabled", ULYSSE_REF(bool, bands.enabled)));
     f.push_back(Dbl("bands.sigma_scale", ULYSSE_REF(double, bands.sigma_scale), 0, false));

@@ -165,6 +165,11 @@ struct RelocalizationOptions {
   int after_lost_frames = 2;         // consecutive LOST frames (then every frame while LOST)
   int after_unfused_frames = 2;      // consecutive frames whose estimate the checks refused (LOST
                                      // included), then again every as many frames
+  // A frame refused only as too noisy (consistent, not ambiguous) whose fit
+  // matches at least this share of the visible edges supports the belief and
+  // does not count in after_unfused_frames (kidnaps' refused fits matched
+  // 4-27 %; paint beside a few edges gave 69-73 %). Above 1: every one counts.
+  double supporting_coverage = 0.5;
 };
 
 struct TrackerConfig {

@@ -93,6 +93,49 @@ TEST(IntegrityGate, LostReportsTheLastTrustedPoseAndItsAge) {
   }
 }
 
+// Frames refused only as too noisy while they match most of the visible
+// edges where the belief puts them (here: an error bound no fit can meet)
+// leave the belief standing: the track follows it, right, and no global
+// search is started, which in a symmetric site would only find its copies.
+TEST(IntegrityGate, NoisyFitsOfThePredictedViewDoNotStartAGlobalSearch) {
+  sim::RunOptions options;
+  options.frames = 8;
+  options.seed = 13;
+  const SimulatedRun run("airlock", options);
+  TrackerConfig config;
+  config.status.max_error_ok_px = 0.01;
+  auto localizer = run.MakeLocalizer(config);
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  int refused_noisy = 0;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    EXPECT_NE(r.status, TrackStatus::kOk);
+    EXPECT_NE(r.status, TrackStatus::kLost);
+    EXPECT_FALSE(r.relocalization.has_value()) << "a global search was started";
+    EXPECT_NE(r.path, "global");
+    EXPECT_FALSE(r.integrity.fused);
+    EXPECT_GE(r.integrity.coverage, 0.5);
+    EXPECT_NE(r.reason.find("mean error"), std::string::npos);
+    EXPECT_TRUE(run.Right(r.world_from_cam, i));
+    ++refused_noisy;
+  }
+  EXPECT_EQ(refused_noisy, static_cast<int>(run.size()));
+  EXPECT_EQ(localizer->state().consecutive_unfused, static_cast<int>(run.size()));
+  EXPECT_EQ(localizer->state().unfused_doubtful, 0);
+
+  // Counting every refusal, as before: the same frames start one.
+  config.relocalization.supporting_coverage = 2;
+  auto counting = run.MakeLocalizer(config);
+  counting->Reset(run.sequence().initial_world_from_cam.value());
+  bool searched = false;
+  for (size_t i = 0; i < run.size() && !searched; ++i) {
+    searched = counting->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp)
+                   .relocalization.has_value();
+  }
+  EXPECT_TRUE(searched);
+}
+
 // A robot carried elsewhere unseen: not OK on the first frame after, OK at
 // the right place again within 10 frames, no wrong OK on the way.
 TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
