@@ -195,19 +195,12 @@ void Localizer::Restore(const LocalizerState& state) {
 void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.initialized = world_from_cam.IsFinite();
   state_.reset_pending = true;
-  state_.global_pending = false;
   state_.world_from_cam = world_from_cam;
   state_.status = TrackStatus::kOk;
-  state_.matched.clear();
   state_.last_odom_from_robot.reset();
-  state_.last_motion = Rigid3();
-  state_.consecutive_lost = 0;
-  state_.consecutive_unfused = 0;
-  state_.unfused_doubtful = 0;
   state_.confirm_remaining = 0;
   state_.unverified_remaining = 0;
-  state_.previous_fused = false;
-  state_.prediction_error_px = IntegrityFigures::kNaN;
+  StartTrack();
   filter_.Reset(world_from_cam, ResetCovariance());
   state_.filter = filter_.state();
 }
@@ -347,6 +340,11 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   state_.world_from_cam = filter_.state().world_from_cam;
   state_.initialized = true;
   state_.reset_pending = false;
+  StartTrack();
+  state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
+}
+
+void Localizer::StartTrack() {
   state_.global_pending = false;
   state_.matched.clear();
   state_.last_motion = Rigid3();
@@ -355,7 +353,6 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   state_.unfused_doubtful = 0;
   state_.previous_fused = false;
   state_.prediction_error_px = IntegrityFigures::kNaN;
-  state_.confirm_remaining = std::max(1, config_.integrity.confirm_frames);
 }
 
 StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, double timestamp) {

@@ -236,6 +236,9 @@ class Localizer {
   // LocalizerState::prediction_error_px after a fused frame with these matches.
   double PredictionError(const Rigid3& predicted, const Rigid3& estimate,
                          const std::vector<MatchedEdge>& matched) const;
+  // A track starts afresh (a given pose, an adopted relocalization): no run
+  // of LOST or refused frames behind it, nothing fused, no prediction error.
+  void StartTrack();
   // A pose of step `at_step` moved by the odometry of the steps since.
   Rigid3 BringToPresent(const Rigid3& world_from_cam, long long at_step) const;
   Matrix6 ResetCovariance() const;  // of a given pose (integrity.reset_*_sigma)
