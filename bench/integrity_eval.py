@@ -231,7 +231,8 @@ class Bench:
 
             def go(slot):
                 p = subprocess.run(self.pinned(slot, [self.a.ulysse, 'localize', '--sequence', seq, '--frame', str(k),
-                                                      '--json']), capture_output=True, text=True)
+                                                      '--json'] + self.config_args()),
+                                   capture_output=True, text=True)
                 try:
                     return json.loads(p.stdout)
                 except ValueError:
@@ -382,7 +383,7 @@ def main():
     ap.add_argument('--teabox', default='', help='h: also teabox-blender (free motion)')
     ap.add_argument('--teabox-every', type=int, default=10)
     ap.add_argument('--reuse', action='store_true', help='keep sequences already simulated in --out')
-    ap.add_argument('--config', default='', help='tracker config YAML passed to every ulysse track '
+    ap.add_argument('--config', default='', help='tracker config YAML passed to every ulysse track and localize '
                     '(e.g. bands.enabled false, to compare with the default on the same sequences)')
     ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
     a = ap.parse_args()

@@ -52,7 +52,7 @@ int RunLocalize(const LocalizeOptions& o) {
     }
     for (size_t i = 0; i < r.hypotheses.size() && i < 5; ++i) {
       const PoseHypothesis& h = r.hypotheses[i];
-      std::printf("  hypothesis %zu: score %.0f px, %d matches, %.2f px, at %.2f %.2f %.2f\n", i + 1, h.support_px,
+      std::printf("  hypothesis %zu: score %.0f px, %d matches, %.2f px, at %.2f %.2f %.2f\n", i + 1, h.score,
                   h.matches, h.mean_error_px, h.world_from_cam.translation.x(), h.world_from_cam.translation.y(),
                   h.world_from_cam.translation.z());
     }
@@ -78,7 +78,9 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--sequence", o->sequence, "Sequence directory or sequence.yaml")->required();
   sub->add_option("--frame", o->frame, "Frame number, 1-based")->capture_default_str();
   sub->add_option("--config", o->config, "Tracker config YAML");
-  sub->add_flag("--json", o->json, "Print one JSON object: status, world_from_cam, time_ms, hypotheses");
+  sub->add_flag("--json", o->json,
+                "Print one JSON object: status, reason, runner_up_ratio, symmetric_ratio, world_from_cam, time_ms, "
+                "hypotheses");
   sub->add_option("--overlay", o->overlay, "PNG of the frame with the winner (orange) and runners-up (blue)");
   return Command{sub, [o] { return RunLocalize(*o); }};
 });

@@ -51,7 +51,8 @@ nlohmann::json RelocalizeJson(const RelocalizeResult& r) {
   nlohmann::json hypotheses = nlohmann::json::array();
   for (const PoseHypothesis& h : r.hypotheses) {
     hypotheses.push_back({{"world_from_cam", TumJson(h.world_from_cam)},
-                          {"score", h.support_px},
+                          {"score", h.score},
+                          {"support_px", h.support_px},
                           {"matches", h.matches},
                           {"mean_error_px", h.mean_error_px},
                           {"coverage", h.coverage},
@@ -59,6 +60,8 @@ nlohmann::json RelocalizeJson(const RelocalizeResult& r) {
   }
   return {{"status", ToString(r.status)},
           {"reason", r.reason},
+          {"runner_up_ratio", r.runner_up_ratio},
+          {"symmetric_ratio", r.symmetric_ratio},
           {"world_from_cam", TumJson(r.world_from_cam)},
           {"time_ms", r.time_ms},
           {"segments", r.segments},

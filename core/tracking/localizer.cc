@@ -29,7 +29,7 @@ const char* ToString(TrackStatus status) {
 namespace {
 
 // Candidates of an ambiguous relocalization: those with at least this share
-// of the best's support, at most this many; one is adopted when the product
+// of the best's score, at most this many; one is adopted when the product
 // over frames of its rivals' support ratios falls under kCandidateDecision
 // (over at least kCandidateMinFrames frames), and all are dropped after
 // kCandidateMaxFrames without a decision.
@@ -307,13 +307,13 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
     // The poses that explain the image about as well as the best are told
     // apart over the next frames.
     state_.candidates.clear();
-    const double best = result.hypotheses.front().support_px;
+    const double best = result.hypotheses.front().score;
     // What the track still believes weighs in: a candidate the belief
     // excludes starts behind, so that a symmetric copy far from where the
     // odometry puts the robot needs clearly better images to be adopted.
     const double gate = filter_.InnovationGate(config_.integrity.innovation_gate_z);
     for (const PoseHypothesis& h : result.hypotheses) {
-      if (h.support_px < kCandidateShare * best || state_.candidates.size() >= kMaxCandidates) break;
+      if (h.score < kCandidateShare * best || state_.candidates.size() >= kMaxCandidates) break;
       const Rigid3 pose = BringToPresent(h.world_from_cam, at_step);
       const bool believed = filter_.state().valid && filter_.Innovation(pose, result.covariance) <= gate;
       state_.candidates.push_back({pose, believed ? 0.0 : std::log(kCandidateDecision), 0});
@@ -593,6 +593,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     M4RefineOptions o = MakeM4RefineOptions(cfg, false, planar, motion_.up);
     o.match.check_gradient = false;
     std::vector<M4Outcome> outcomes;
+    std::vector<double> scores;
     double best = 0;
     for (PoseCandidate& c : state_.candidates) {
       if (robot_motion) {
@@ -600,16 +601,20 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
             c.world_from_cam * filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam).prev_cam_from_cam;
       }
       outcomes.push_back(RefineM4(evidence, c.world_from_cam, o));
-      if (outcomes.back().valid) best = std::max(best, outcomes.back().support_px);
+      // Image support alone: over several frames the precision factor of
+      // the global search's score decided too soon on weak views (a corridor's
+      // far end, 10-16 edges in view: a wrong candidate adopted after 5 frames).
+      scores.push_back(outcomes.back().valid ? outcomes.back().support_px : 0.0);
+      best = std::max(best, scores.back());
     }
     std::vector<std::pair<PoseCandidate, M4Outcome>> kept;
     for (size_t i = 0; i < outcomes.size(); ++i) {
       PoseCandidate c = state_.candidates[i];
       M4Outcome& e = outcomes[i];
-      const bool explains = e.valid && best > 0 && e.support_px >= 0.5 * best;
+      const bool explains = e.valid && best > 0 && scores[i] >= 0.5 * best;
       if (explains) {
         c.world_from_cam = e.cam_from_world.Inverse();
-        c.log_evidence += std::log(e.support_px / best);
+        c.log_evidence += std::log(scores[i] / best);
         c.misses = 0;
       } else {
         // A frame where it explains little (a poor view) costs it as much as
@@ -662,13 +667,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     RelocalizeResult rr;
     rr.status = RelocalizeStatus::kAmbiguous;
     for (auto& [c, e] : kept) {
-      PoseHypothesis h;
+      PoseHypothesis h = HypothesisOf(e, cfg.relocalization.precision_exponent);
       h.world_from_cam = c.world_from_cam;
-      h.support_px = e.support_px;
-      h.matches = static_cast<int>(e.matches.size());
-      h.mean_error_px = e.summary.mean_error_px;
-      h.coverage = e.coverage;
-      h.visible_length_px = e.visible_length_px;
       rr.hypotheses.push_back(h);
     }
     rr.reason = result.reason;

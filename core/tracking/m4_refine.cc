@@ -42,7 +42,7 @@ M4RefineOptions MakeM4RefineOptions(const TrackerConfig& cfg, bool init, bool pl
   o.m2.max_iterations = cfg.m4.iterations_per_round;
   o.m2.loss = cfg.m4.loss;
   o.m2.loss_scale_px = cfg.m4.loss_scale_px;
-  o.m2.planar = planar && cfg.m4.planar && !init;
+  o.m2.planar = planar && cfg.m4.planar;
   o.m2.up = up;
   o.reject_residual_px = cfg.m4.reject_residual_px;
   o.reject_median_scale = cfg.m4.reject_median_scale;

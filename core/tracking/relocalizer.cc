@@ -55,6 +55,28 @@ std::string Fmt(const char* fmt, double a, double b = 0, double c = 0) {
 
 }  // namespace
 
+double ExplanationScore(double support_px, double visible_length_px, double precision_exponent) {
+  if (!(support_px > 0) || !(visible_length_px > 0)) return 0.0;
+  return support_px * std::pow(std::min(1.0, support_px / visible_length_px), precision_exponent);
+}
+
+PoseHypothesis HypothesisOf(const M4Outcome& e, double precision_exponent) {
+  PoseHypothesis h;
+  if (!e.valid) return h;
+  h.world_from_cam = e.cam_from_world.Inverse();
+  h.support_px = e.support_px;
+  h.matches = static_cast<int>(e.matches.size());
+  h.mean_error_px = e.summary.mean_error_px;
+  h.coverage = e.coverage;
+  h.visible_length_px = e.visible_length_px;
+  h.score = ExplanationScore(e.support_px, e.visible_length_px, precision_exponent);
+  return h;
+}
+
+PoseHypothesis Relocalizer::Hypothesis(const M4Outcome& e) const {
+  return HypothesisOf(e, config_.relocalization.precision_exponent);
+}
+
 CameraLevel LevelOfPose(const Rigid3& world_from_cam, const Vector3& up) {
   const Matrix3 A = MotionFrame(world_from_cam, MotionModel::kPlanar, up);
   CameraLevel level;
@@ -499,23 +521,19 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     M4Outcome e = RefineM4(ev, c.world_from_cam, m4);
     PoseHypothesis h = c;
     if (e.valid) {
-      h.world_from_cam = e.cam_from_world.Inverse();
-      h.support_px = e.support_px;
-      h.matches = static_cast<int>(e.matches.size());
-      h.mean_error_px = e.summary.mean_error_px;
-      h.coverage = e.coverage;
-      h.visible_length_px = e.visible_length_px;
+      h = Hypothesis(e);
+      h.votes = c.votes;
     } else {
       h.support_px = 0;
     }
     refined.emplace_back(h, std::move(e));
   }
   std::sort(refined.begin(), refined.end(),
-            [](const auto& a, const auto& b) { return a.first.support_px > b.first.support_px; });
+            [](const auto& a, const auto& b) { return a.first.score > b.first.score; });
   // Distinct refined poses, best first.
   std::vector<std::pair<PoseHypothesis, M4Outcome>*> distinct;
   for (auto& r : refined) {
-    if (r.first.support_px <= 0) continue;
+    if (!(r.first.score > 0)) continue;
     bool near = false;
     for (auto* d : distinct) {
       near = near || !(PositionDistance(r.first.world_from_cam, d->first.world_from_cam) >
@@ -541,24 +559,18 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
       for (const Rigid3& S : moves) {
         M4Outcome e = RefineM4(ev, S * winner, m4);
         if (!e.valid) continue;
-        PoseHypothesis h;
-        h.world_from_cam = e.cam_from_world.Inverse();
-        h.support_px = e.support_px;
-        h.matches = static_cast<int>(e.matches.size());
-        h.mean_error_px = e.summary.mean_error_px;
-        h.coverage = e.coverage;
-      h.visible_length_px = e.visible_length_px;
+        PoseHypothesis h = Hypothesis(e);
         refined.emplace_back(h, std::move(e));
       }
     }
     // Rebuild the distinct list over everything refined (pointers into
     // `refined` moved: reserve was not guaranteed).
     std::sort(refined.begin(), refined.end(),
-              [](const auto& a, const auto& b) { return a.first.support_px > b.first.support_px; });
+              [](const auto& a, const auto& b) { return a.first.score > b.first.score; });
     distinct.clear();
     result.hypotheses.clear();
     for (auto& r : refined) {
-      if (r.first.support_px <= 0) continue;
+      if (!(r.first.score > 0)) continue;
       bool near = false;
       for (auto* d : distinct) {
         near = near || !(PositionDistance(r.first.world_from_cam, d->first.world_from_cam) >
@@ -575,14 +587,11 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     M4RefineOptions polish = m4;
     polish.m2.max_iterations = 4 * m4.m2.max_iterations;
     M4Outcome e = RefineM4(ev, distinct.front()->first.world_from_cam, polish);
-    if (e.valid && e.support_px >= distinct.front()->first.support_px) {
+    if (e.valid && Hypothesis(e).score >= distinct.front()->first.score) {
       PoseHypothesis& h = distinct.front()->first;
-      h.world_from_cam = e.cam_from_world.Inverse();
-      h.support_px = e.support_px;
-      h.matches = static_cast<int>(e.matches.size());
-      h.mean_error_px = e.summary.mean_error_px;
-      h.coverage = e.coverage;
-      h.visible_length_px = e.visible_length_px;
+      const int votes = h.votes;
+      h = Hypothesis(e);
+      h.votes = votes;
       distinct.front()->second = std::move(e);
       result.hypotheses.front() = h;
     }
@@ -594,7 +603,8 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     const double sigma = std::max(config_.integrity.pixel_sigma_floor, 1.25 * best_m4.summary.mean_error_px);
     result.covariance = best_m4.summary.covariance_unit_px * sigma * sigma;
   }
-  const double ratio = distinct.size() > 1 ? distinct[1]->first.support_px / best.support_px : 0.0;
+  const double ratio = distinct.size() > 1 ? distinct[1]->first.score / best.score : 0.0;
+  result.runner_up_ratio = ratio;
   // The final winner's own symmetric copies.
   double symmetric_ratio = 0;
   std::optional<PoseHypothesis> symmetric_copy;
@@ -603,24 +613,20 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
     for (const Rigid3& S : moves) {
       const M4Outcome e = RefineM4(ev, S * best.world_from_cam, m4);
-      if (!e.valid || best.support_px <= 0) continue;
+      if (!e.valid || best.score <= 0) continue;
       const Rigid3 pose = e.cam_from_world.Inverse();
       if (!(PositionDistance(pose, best.world_from_cam) > options_.distinct_distance_m ||
             RotationDistanceDeg(pose, best.world_from_cam) > options_.distinct_angle_deg)) {
         continue;
       }
-      if (e.support_px / best.support_px > symmetric_ratio) {
-        symmetric_ratio = e.support_px / best.support_px;
-        symmetric_copy = PoseHypothesis{};
-        symmetric_copy->world_from_cam = pose;
-        symmetric_copy->support_px = e.support_px;
-        symmetric_copy->matches = static_cast<int>(e.matches.size());
-        symmetric_copy->mean_error_px = e.summary.mean_error_px;
-        symmetric_copy->coverage = e.coverage;
-        symmetric_copy->visible_length_px = e.visible_length_px;
+      const PoseHypothesis copy = Hypothesis(e);
+      if (copy.score / best.score > symmetric_ratio) {
+        symmetric_ratio = copy.score / best.score;
+        symmetric_copy = copy;
       }
     }
   }
+  result.symmetric_ratio = symmetric_ratio;
   const double explained = best_m4.visible_length_px > 0 ? best.support_px / best_m4.visible_length_px : 0.0;
   MotionFilter sigma_of(motion_.model, motion_.up, config_.odometry, config_.constant_velocity);
   const double sp = sigma_of.PositionSigma(result.covariance);
@@ -642,15 +648,15 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     result.reason += Fmt("%.0f distinct poses explain the image alike: the second %.2f m away explains %.0f%%",
                          static_cast<double>(std::count_if(distinct.begin(), distinct.end(),
                                                            [&](auto* d) {
-                                                             return d->first.support_px >=
-                                                                    options_.ambiguity_ratio * best.support_px;
+                                                             return d->first.score >=
+                                                                    options_.ambiguity_ratio * best.score;
                                                            })),
                          PositionDistance(distinct[1]->first.world_from_cam, best.world_from_cam), 100 * ratio) +
-                     " of the best's support";
+                     " of the best's score";
     if (!why.empty()) result.reason += "; and the best: " + why;
-  } else if (symmetric_ratio >= options_.symmetric_ambiguity_ratio) {
+  } else if (symmetric_ratio >= config_.relocalization.symmetric_ambiguity_ratio) {
     result.status = RelocalizeStatus::kAmbiguous;
-    result.reason += Fmt("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its support",
+    result.reason += Fmt("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its score",
                          PositionDistance(symmetric_copy->world_from_cam, best.world_from_cam),
                          RotationDistanceDeg(symmetric_copy->world_from_cam, best.world_from_cam),
                          100 * symmetric_ratio);

@@ -29,6 +29,8 @@
 
 namespace ulysse {
 
+struct M4Outcome;
+
 // The camera's height along `up` (world, metres) and its orientation in its
 // level frame (x right, y = -up, z forward horizontal): all of a planar
 // robot's camera pose but the position on the floor and the heading.
@@ -53,8 +55,17 @@ Rigid3 PoseFromLevel(const CameraLevel& level, const Vector3& up, const Vector3&
 enum class RelocalizeStatus { kOk, kAmbiguous, kFailed };
 const char* ToString(RelocalizeStatus status);
 
+// How well a pose explains the image: the image length its visible model
+// edges explain, times the share of the visible model length explained to
+// the power `precision_exponent`. A pose that explains the same segments as
+// another while predicting edges the image does not have (an aisle that goes
+// on, a wall that is not there) is the worse explanation; the exponent is
+// below 1 because some modelled edges are hidden by what the model lacks.
+double ExplanationScore(double support_px, double visible_length_px, double precision_exponent);
+
 struct PoseHypothesis {
   Rigid3 world_from_cam;
+  double score = 0;         // ExplanationScore: what ranks hypotheses and decides ambiguity
   double support_px = 0;    // image length of model edges explained (M4, residual <= 3 px)
   int matches = 0;
   double mean_error_px = 0;
@@ -62,6 +73,9 @@ struct PoseHypothesis {
   double visible_length_px = 0;  // projected length of the visible model (pieces >= min length)
   int votes = 0;            // of the coarse search (planar: tenths of weighted votes)
 };
+
+// A refined pose's figures and score (all zero if M4 found no pose).
+PoseHypothesis HypothesisOf(const M4Outcome& refined, double precision_exponent);
 
 struct RelocalizeOptions {
   // Hypotheses refined by M4 (best votes / scores first).
@@ -78,11 +92,10 @@ struct RelocalizeOptions {
   int free_segments = 10;              // the longest segments form the triplets
   double free_time_budget_ms = 2500;
   // The answer.
-  double ambiguity_ratio = 0.85;       // a distinct rival with this share of the winner's support
-  // A copy of the winner under one of the model's symmetries with this share
-  // already makes it ambiguous: image support can favour the wrong copy of a
-  // nearly symmetric site, the edges that tell the copies apart being few.
-  double symmetric_ambiguity_ratio = 0.5;
+  double ambiguity_ratio = 0.85;       // a distinct rival with this share of the winner's score
+  // The score's precision exponent and the share a symmetric copy of the
+  // winner needs to make it ambiguous are the tracker config's
+  // (relocalization.precision_exponent, .symmetric_ambiguity_ratio).
   double distinct_distance_m = 0.15;   // hypotheses farther apart than this or...
   double distinct_angle_deg = 3.0;     // ...this are distinct
   double min_support_ratio = 0.35;     // winner's support / visible length, for OK
@@ -96,6 +109,8 @@ struct RelocalizeResult {
   Rigid3 world_from_cam;                // the winner (also when AMBIGUOUS: the best)
   Matrix6 covariance = Matrix6::Zero(); // the winner's image covariance (ROS order)
   std::vector<PoseHypothesis> hypotheses;  // refined and distinct, best first
+  double runner_up_ratio = 0;           // the best distinct rival's score / the winner's
+  double symmetric_ratio = 0;           // the best symmetric copy's score / the winner's
   int segments = 0, vertical_segments = 0, votes = 0;
   double time_ms = 0;
 };
@@ -125,6 +140,7 @@ class Relocalizer {
   };
   std::vector<PoseHypothesis> PlanarCandidates(const FrameEvidence& evidence, RelocalizeResult* result) const;
   std::vector<PoseHypothesis> FreeCandidates(const FrameEvidence& evidence, RelocalizeResult* result) const;
+  PoseHypothesis Hypothesis(const M4Outcome& refined) const;
 
   std::shared_ptr<const SiteModel> model_;
   Camera camera_;

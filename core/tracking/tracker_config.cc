@@ -265,6 +265,10 @@ const std::vector<Field>& Fields() {
                     ULYSSE_REF(int, relocalization.after_unfused_frames), 1));
     f.push_back(Dbl("relocalization.supporting_coverage",
                     ULYSSE_REF(double, relocalization.supporting_coverage), 0, false));
+    f.push_back(Dbl("relocalization.precision_exponent",
+                    ULYSSE_REF(double, relocalization.precision_exponent), 0, false));
+    f.push_back(Dbl("relocalization.symmetric_ambiguity_ratio",
+                    ULYSSE_REF(double, relocalization.symmetric_ambiguity_ratio), 0, true));
     // detection bands
     f.push_back(Bool("bands.enabled", ULYSSE_REF(bool, bands.enabled)));
     f.push_back(Dbl("bands.sigma_scale", ULYSSE_REF(double, bands.sigma_scale), 0, false));

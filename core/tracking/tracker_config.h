@@ -170,6 +170,18 @@ struct RelocalizationOptions {
   // does not count in after_unfused_frames (kidnaps' refused fits matched
   // 4-27 %; paint beside a few edges gave 69-73 %). Above 1: every one counts.
   double supporting_coverage = 0.5;
+  // Global localization's score: the image length a pose explains times the
+  // share of its visible model length explained to this power (0: the
+  // length alone). A pose that explains the same segments while predicting
+  // edges the image lacks is the worse one; below 1, as some modelled edges
+  // are hidden by what the model lacks.
+  double precision_exponent = 0.5;
+  // A copy of the winner under one of the model's symmetries with this share
+  // of its score makes the answer AMBIGUOUS: the score can favour the wrong
+  // copy of a nearly symmetric site, the edges that tell the copies apart
+  // being few (on 672 frames of 33 runs, seeds 301-312 and 401-418, every
+  // wrong winner that passed the other checks had a copy at >= 0.87).
+  double symmetric_ambiguity_ratio = 0.75;
 };
 
 struct TrackerConfig {

@@ -247,14 +247,22 @@ TEST(GlobalLocalization, FramesOfEachBuiltInSite) {
                    r.reason);
       bool among = false;
       for (const PoseHypothesis& h : r.hypotheses) among = among || run.Right(h.world_from_cam, i);
+      const double symmetric_limit = TrackerConfig{}.relocalization.symmetric_ambiguity_ratio;
       switch (r.status) {
         case RelocalizeStatus::kOk:
           EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+          // What decided it is reported, and below the limits.
+          EXPECT_LT(r.runner_up_ratio, RelocalizeOptions{}.ambiguity_ratio);
+          EXPECT_LT(r.symmetric_ratio, symmetric_limit);
+          EXPECT_GT(r.hypotheses.front().score, 0);
           break;
         case RelocalizeStatus::kAmbiguous:
           EXPECT_FALSE(c.must_be_ok);
           EXPECT_GE(r.hypotheses.size(), 2u);
           EXPECT_TRUE(among) << "the truth is not among the hypotheses";
+          EXPECT_TRUE(r.runner_up_ratio >= RelocalizeOptions{}.ambiguity_ratio ||
+                      r.symmetric_ratio >= symmetric_limit)
+              << r.runner_up_ratio << " " << r.symmetric_ratio;
           break;
         case RelocalizeStatus::kFailed:
           ADD_FAILURE() << "failed";

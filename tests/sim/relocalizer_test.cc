@@ -30,5 +30,19 @@ TEST(CameraLevel, APoseIsItsLevelAtItsPositionAndHeading) {
   }
 }
 
+// The score of a pose: the image length it explains, discounted by the share
+// of its visible model that the image does not show.
+TEST(ExplanationScore, APoseThatPredictsEdgesTheImageLacksScoresLower) {
+  // Exponent 0: the explained length alone.
+  EXPECT_DOUBLE_EQ(ExplanationScore(1000, 4000, 0.0), 1000);
+  // The same explained length, twice the visible model: lower by sqrt(2).
+  EXPECT_NEAR(ExplanationScore(1000, 2000, 0.5) / ExplanationScore(1000, 4000, 0.5), std::sqrt(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(ExplanationScore(1000, 1000, 0.5), 1000);  // everything in view explained
+  EXPECT_DOUBLE_EQ(ExplanationScore(1200, 1000, 0.5), 1200);  // support over the visible length: no bonus
+  EXPECT_GT(ExplanationScore(1100, 4000, 0.5), ExplanationScore(1000, 4000, 0.5));
+  EXPECT_EQ(ExplanationScore(0, 4000, 0.5), 0);
+  EXPECT_EQ(ExplanationScore(1000, 0, 0.5), 0);  // nothing in view: no explanation
+}
+
 }  // namespace
 }  // namespace ulysse
