@@ -60,6 +60,7 @@ nlohmann::json RelocalizeJson(const RelocalizeResult& r) {
   }
   return {{"status", ToString(r.status)},
           {"reason", r.reason},
+          {"only_imprecise", r.only_imprecise},
           {"runner_up_ratio", r.runner_up_ratio},
           {"symmetric_ratio", r.symmetric_ratio},
           {"world_from_cam", TumJson(r.world_from_cam)},

@@ -303,9 +303,11 @@ Rigid3 Localizer::BringToPresent(const Rigid3& world_from_cam, long long at_step
 }
 
 void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long at_step) {
-  if (result.status == RelocalizeStatus::kAmbiguous && !result.hypotheses.empty()) {
+  const bool candidates = result.status == RelocalizeStatus::kAmbiguous ||
+                          (result.status == RelocalizeStatus::kFailed && result.only_imprecise);
+  if (candidates && !result.hypotheses.empty()) {
     // The poses that explain the image about as well as the best are told
-    // apart over the next frames.
+    // apart over the next frames (a lone imprecise one: checked over them).
     state_.candidates.clear();
     const double best = result.hypotheses.front().score;
     // What the track still believes weighs in: a candidate the belief
@@ -662,8 +664,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       set_lost("the ambiguous relocalization's candidates could not be told apart");
       return false;
     }
-    set_lost("ambiguous: " + std::to_string(state_.candidates.size()) +
-             " candidate poses explain the images alike; telling them apart by odometry and images");
+    set_lost(state_.candidates.size() == 1
+                 ? std::string("one candidate pose from a global localization; checking it over the next frames")
+                 : "ambiguous: " + std::to_string(state_.candidates.size()) +
+                       " candidate poses explain the images alike; telling them apart by odometry and images");
     RelocalizeResult rr;
     rr.status = RelocalizeStatus::kAmbiguous;
     for (auto& [c, e] : kept) {

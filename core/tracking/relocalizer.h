@@ -109,6 +109,10 @@ struct RelocalizeResult {
   Rigid3 world_from_cam;                // the winner (also when AMBIGUOUS: the best)
   Matrix6 covariance = Matrix6::Zero(); // the winner's image covariance (ROS order)
   std::vector<PoseHypothesis> hypotheses;  // refined and distinct, best first
+  // FAILED only because the image fixes the winner too loosely (its sigma
+  // over the OK bounds) while no rival or symmetric copy comes close: the
+  // tracker takes it as a candidate and checks it over the next frames.
+  bool only_imprecise = false;
   double runner_up_ratio = 0;           // the best distinct rival's score / the winner's
   double symmetric_ratio = 0;           // the best symmetric copy's score / the winner's
   int segments = 0, vertical_segments = 0, votes = 0;

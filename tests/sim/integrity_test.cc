@@ -292,6 +292,49 @@ TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
   EXPECT_GE(ok_right, 10);  // of 20 (12 on seed 16; the first two are confirming)
 }
 
+// A global localization that failed only as too imprecise (a unique pose,
+// its sigma over the OK bounds: a hall's far edges) is a candidate the
+// tracker checks over the next frames; a plain failure is not.
+TEST(GlobalLocalization, AnImpreciseUniqueAnswerIsCheckedOverFramesAndAdopted) {
+  sim::RunOptions options;
+  options.frames = 10;
+  options.seed = 17;
+  const SimulatedRun run("airlock", options);
+  TrackerConfig config;
+  config.relocalization.mode = "deferred";  // no search of its own: only the given answer
+  for (const bool only_imprecise : {true, false}) {
+    SCOPED_TRACE(only_imprecise ? "only imprecise" : "a plain failure");
+    auto localizer = run.MakeLocalizer(config);
+    localizer->ResetGlobal();
+    RelocalizeResult answer;
+    answer.status = RelocalizeStatus::kFailed;
+    answer.only_imprecise = only_imprecise;
+    answer.reason = "best hypothesis not good enough: uncertain";
+    PoseHypothesis h;
+    h.world_from_cam = run.Truth(0);
+    h.score = h.support_px = 1000;
+    answer.hypotheses = {h};
+    answer.world_from_cam = h.world_from_cam;
+    localizer->AcceptRelocalization(answer, localizer->state().steps);
+    int adopted_at = -1;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status != TrackStatus::kLost && adopted_at < 0) {
+        adopted_at = static_cast<int>(i);
+        EXPECT_TRUE(run.Right(r.world_from_cam, i));
+      }
+    }
+    if (only_imprecise) {
+      EXPECT_GE(adopted_at, 2);  // checked over frames first (3 before adoption)
+      EXPECT_LE(adopted_at, 4);
+    } else {
+      EXPECT_EQ(adopted_at, -1) << "a plain failure was taken for a pose";
+    }
+  }
+}
+
 TEST(IntegrityText, SaysWhatDecidedAndLeavesOutWhatDoesNotApply) {
   IntegrityFigures f;
   EXPECT_EQ(IntegrityText(f), "");
