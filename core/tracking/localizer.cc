@@ -765,7 +765,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   M4Outcome other;  // the other path's outcome, a rival when distinct
   if (init) {
     result.path = "init";
-    chosen = run_m4(predicted, m4);
+    // Planar M2 keeps the start's height and tilt: the mount's when known
+    // (a pose from manual correspondences has the image fit's).
+    chosen = run_m4(planar && level_ ? WithLevel(predicted, *level_, motion_.up) : predicted, m4);
     verdict = judge(chosen);
   } else {
     const bool prediction_first = cfg.strategy == "prediction-first";

@@ -30,7 +30,8 @@ struct M4RefineOptions {
 
 // The tracker config's M4 settings; `init`: the first frame (no gradient
 // test). Planar motion keeps M2 planar on the first frame too: the camera's
-// height and tilt are known (the mount, the given pose), and a free fit let
+// height and tilt are known (the mount, else the given pose; the Localizer
+// starts from the mount's), and a free fit let
 // a warehouse's vertical structure pull the height 5-7 cm off with a 4 mm
 // sigma, reported OK for 16 frames. `distance_scale` widens the loop's
 // thresholds (after LOST).

@@ -100,6 +100,13 @@ Rigid3 PoseFromLevel(const CameraLevel& level, const Vector3& up_in, const Vecto
   return Rigid3(R, c);
 }
 
+Rigid3 WithLevel(const Rigid3& world_from_cam, const CameraLevel& level, const Vector3& up_in) {
+  const Vector3 up = up_in.normalized();
+  const Matrix3 world_from_level = MotionFrame(world_from_cam, MotionModel::kPlanar, up);
+  const Vector3& c = world_from_cam.translation;
+  return Rigid3(world_from_level * level.level_from_cam.toRotationMatrix(), c - up * c.dot(up) + up * level.height_m);
+}
+
 Relocalizer::Relocalizer(std::shared_ptr<const SiteModel> model, Camera camera, MotionSpec motion,
                          std::optional<CameraLevel> level, TrackerConfig config, RelocalizeOptions options)
     : model_(std::move(model)), camera_(camera), motion_(motion), level_(level), config_(std::move(config)),

@@ -51,6 +51,9 @@ std::optional<CameraLevel> CameraLevelOfSequence(const Sequence& sequence);
 // replaced by the level's) and heading (degrees: 0 looks along the level
 // frame's reference direction, > 0 turns towards +x for up = +y).
 Rigid3 PoseFromLevel(const CameraLevel& level, const Vector3& up, const Vector3& centre, double heading_deg);
+// `world_from_cam` with its height and tilt replaced by the level's (its
+// floor position and heading kept).
+Rigid3 WithLevel(const Rigid3& world_from_cam, const CameraLevel& level, const Vector3& up);
 
 enum class RelocalizeStatus { kOk, kAmbiguous, kFailed };
 const char* ToString(RelocalizeStatus status);

@@ -66,9 +66,10 @@ TEST(FaceBorderOnSites, StripesInsideTheFacesAreNotMatchedForTheirBorders) {
                std::to_string(plain.error_m) + " m");
   ASSERT_GT(plain.matched, 200);
   // Without the test the paint is taken for borders often (seeds 23, 31, 47:
-  // 16-25 % of the matches); with it a half to a third as often, the poses
-  // are nearer the truth, and about as many edges match.
-  EXPECT_GT(plain.off_border, plain.matched / 10);
+  // 16-25 % of the matches with a free first M2, 9.7 % on seed 23 since the
+  // planar start keeps the mount's height); with it a half to a third as
+  // often, the poses are nearer the truth, and about as many edges match.
+  EXPECT_GT(plain.off_border, plain.matched / 20);
   EXPECT_LT(judged.off_border * 4, plain.off_border * 3);
   EXPECT_LT(judged.error_m, plain.error_m);
   EXPECT_GT(judged.matched * 10, plain.matched * 9);
