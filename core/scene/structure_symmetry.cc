@@ -81,6 +81,11 @@ Rigid3 HalfTurn(const Vector3& axis, const Vector3& centre) {
 
 }  // namespace
 
+std::vector<Rigid3> StructureSymmetry::Moves() const {
+  if (kind == Kind::kTranslation) return {world_from_world, world_from_world.Inverse()};
+  return {world_from_world};
+}
+
 std::string StructureSymmetry::Describe() const {
   char buf[160];
   if (kind == Kind::kTranslation) {

@@ -26,6 +26,9 @@ struct StructureSymmetry {
   int support = 0;                   // edges that S takes onto an edge
   double fraction = 0;               // support / edges
   std::string Describe() const;      // "shift 0.00 0.00 -3.10 m", "half-turn about y through (0.00, 0.00, -4.65)"
+  // The moves that take the structure onto itself: S, and S^-1 for a
+  // translation (a half-turn is its own inverse).
+  std::vector<Rigid3> Moves() const;
 };
 
 struct StructureSymmetryOptions {

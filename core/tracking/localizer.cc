@@ -595,7 +595,6 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     M4RefineOptions o = MakeM4RefineOptions(cfg, false, planar, motion_.up);
     o.match.check_gradient = false;
     std::vector<M4Outcome> outcomes;
-    std::vector<double> scores;
     double best = 0;
     for (PoseCandidate& c : state_.candidates) {
       if (robot_motion) {
@@ -603,20 +602,20 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
             c.world_from_cam * filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam).prev_cam_from_cam;
       }
       outcomes.push_back(RefineM4(evidence, c.world_from_cam, o));
-      // Image support alone: over several frames the precision factor of
-      // the global search's score decided too soon on weak views (a corridor's
-      // far end, 10-16 edges in view: a wrong candidate adopted after 5 frames).
-      scores.push_back(outcomes.back().valid ? outcomes.back().support_px : 0.0);
-      best = std::max(best, scores.back());
+      // Image support alone, not the global search's score: over several
+      // frames its precision factor decided too soon on weak views (a
+      // corridor's far end, 10-16 edges in view: a wrong candidate adopted
+      // after 5 frames).
+      if (outcomes.back().valid) best = std::max(best, outcomes.back().support_px);
     }
     std::vector<std::pair<PoseCandidate, M4Outcome>> kept;
     for (size_t i = 0; i < outcomes.size(); ++i) {
       PoseCandidate c = state_.candidates[i];
       M4Outcome& e = outcomes[i];
-      const bool explains = e.valid && best > 0 && scores[i] >= 0.5 * best;
+      const bool explains = e.valid && best > 0 && e.support_px >= 0.5 * best;
       if (explains) {
         c.world_from_cam = e.cam_from_world.Inverse();
-        c.log_evidence += std::log(scores[i] / best);
+        c.log_evidence += std::log(e.support_px / best);
         c.misses = 0;
       } else {
         // A frame where it explains little (a poor view) costs it as much as
@@ -747,9 +746,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const Rigid3 est = e.cam_from_world.Inverse();
     const Matrix6 cov = ImageCovariance(e, icfg.pixel_sigma_floor);
     for (const StructureSymmetry& sym : symmetries_) {
-      std::vector<Rigid3> moves = {sym.world_from_world};
-      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
-      for (const Rigid3& S : moves) {
+      for (const Rigid3& S : sym.Moves()) {
         const Rigid3 start = S * est;
         if (state_.unverified_remaining == 0 && filter_.Innovation(start, cov) > gate) continue;
         starts.push_back(start);

@@ -535,43 +535,9 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     }
     refined.emplace_back(h, std::move(e));
   }
-  std::sort(refined.begin(), refined.end(),
-            [](const auto& a, const auto& b) { return a.first.score > b.first.score; });
-  // Distinct refined poses, best first.
+  // Distinct refined poses, best first (also into result.hypotheses).
   std::vector<std::pair<PoseHypothesis, M4Outcome>*> distinct;
-  for (auto& r : refined) {
-    if (!(r.first.score > 0)) continue;
-    bool near = false;
-    for (auto* d : distinct) {
-      near = near || !(PositionDistance(r.first.world_from_cam, d->first.world_from_cam) >
-                           options_.distinct_distance_m ||
-                       RotationDistanceDeg(r.first.world_from_cam, d->first.world_from_cam) >
-                           options_.distinct_angle_deg);
-    }
-    if (!near) distinct.push_back(&r);
-  }
-  for (auto* d : distinct) result.hypotheses.push_back(d->first);
-  if (distinct.empty()) {
-    result.reason += "no hypothesis converged under M4 (" + std::to_string(refined.size()) + " refined)";
-    result.time_ms = MsSince(t0);
-    return result;
-  }
-  // The winner's images under the model's symmetries are refined too: when
-  // the winner is a symmetric copy of the truth, the truth is one of them.
-  {
-    const Rigid3 winner = distinct.front()->first.world_from_cam;
-    for (const StructureSymmetry& sym : symmetries_) {
-      std::vector<Rigid3> moves = {sym.world_from_world};
-      if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
-      for (const Rigid3& S : moves) {
-        M4Outcome e = RefineM4(ev, S * winner, m4);
-        if (!e.valid) continue;
-        PoseHypothesis h = Hypothesis(e);
-        refined.emplace_back(h, std::move(e));
-      }
-    }
-    // Rebuild the distinct list over everything refined (pointers into
-    // `refined` moved: reserve was not guaranteed).
+  auto rank_distinct = [&]() {
     std::sort(refined.begin(), refined.end(),
               [](const auto& a, const auto& b) { return a.first.score > b.first.score; });
     distinct.clear();
@@ -588,17 +554,39 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
       if (!near) distinct.push_back(&r);
     }
     for (auto* d : distinct) result.hypotheses.push_back(d->first);
+  };
+  rank_distinct();
+  if (distinct.empty()) {
+    result.reason += "no hypothesis converged under M4 (" + std::to_string(refined.size()) + " refined)";
+    result.time_ms = MsSince(t0);
+    return result;
+  }
+  // The winner's images under the model's symmetries are refined too: when
+  // the winner is a symmetric copy of the truth, the truth is one of them.
+  {
+    const Rigid3 winner = distinct.front()->first.world_from_cam;
+    for (const StructureSymmetry& sym : symmetries_) {
+      for (const Rigid3& S : sym.Moves()) {
+        M4Outcome e = RefineM4(ev, S * winner, m4);
+        if (!e.valid) continue;
+        PoseHypothesis h = Hypothesis(e);
+        refined.emplace_back(h, std::move(e));
+      }
+    }
+    // Rank again over everything refined (pointers into `refined` moved:
+    // reserve was not guaranteed).
+    rank_distinct();
   }
   // The winner converges further: M4 again from it, with longer M2 runs.
   {
     M4RefineOptions polish = m4;
     polish.m2.max_iterations = 4 * m4.m2.max_iterations;
     M4Outcome e = RefineM4(ev, distinct.front()->first.world_from_cam, polish);
-    if (e.valid && Hypothesis(e).score >= distinct.front()->first.score) {
+    PoseHypothesis polished = Hypothesis(e);
+    if (e.valid && polished.score >= distinct.front()->first.score) {
       PoseHypothesis& h = distinct.front()->first;
-      const int votes = h.votes;
-      h = Hypothesis(e);
-      h.votes = votes;
+      polished.votes = h.votes;
+      h = polished;
       distinct.front()->second = std::move(e);
       result.hypotheses.front() = h;
     }
@@ -616,9 +604,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
   double symmetric_ratio = 0;
   std::optional<PoseHypothesis> symmetric_copy;
   for (const StructureSymmetry& sym : symmetries_) {
-    std::vector<Rigid3> moves = {sym.world_from_world};
-    if (sym.kind == StructureSymmetry::Kind::kTranslation) moves.push_back(sym.world_from_world.Inverse());
-    for (const Rigid3& S : moves) {
+    for (const Rigid3& S : sym.Moves()) {
       const M4Outcome e = RefineM4(ev, S * best.world_from_cam, m4);
       if (!e.valid || best.score <= 0) continue;
       const Rigid3 pose = e.cam_from_world.Inverse();
@@ -639,6 +625,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
   const double sp = sigma_of.PositionSigma(result.covariance);
   const double sr = sigma_of.RotationSigmaDeg(result.covariance);
   std::string why;
+  bool only_imprecise = false;  // the fit passes every check but the sigma's
   if (best.matches < options_.min_matches) why = Fmt("%.0f matches (need %.0f)", best.matches, options_.min_matches);
   else if (best.mean_error_px > options_.max_error_px)
     why = Fmt("mean error %.2f px (OK needs <= %.2f)", best.mean_error_px, options_.max_error_px);
@@ -646,8 +633,10 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     why = Fmt("the model explains %.0f%% of its visible length (OK needs %.0f%%)", 100 * explained,
               100 * options_.min_support_ratio);
   else if (!best_m4.summary.covariance_valid || sp > config_.integrity.max_position_sigma_m ||
-           sr > config_.integrity.max_rotation_sigma_deg)
+           sr > config_.integrity.max_rotation_sigma_deg) {
     why = Fmt("uncertain: sigma %.3f m, %.2f deg", sp, sr);
+    only_imprecise = best.coverage >= config_.integrity.min_coverage_ok;
+  }
   else if (best.coverage < config_.integrity.min_coverage_ok)
     why = Fmt("%.0f%% of the visible edges matched", 100 * best.coverage);
   if (ratio >= options_.ambiguity_ratio) {
@@ -682,7 +671,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     // Only too loose (far edges, few of them): unique and fitting, for a
     // tracker to check over the next frames. Of 61 such answers on 672
     // frames of 33 runs, 60 were right.
-    result.only_imprecise = why.rfind("uncertain", 0) == 0 && best.coverage >= config_.integrity.min_coverage_ok;
+    result.only_imprecise = only_imprecise;
   } else {
     result.status = RelocalizeStatus::kOk;
     result.reason += Fmt("%.0f matches, %.0f%% of the visible length explained, runner-up at %.0f%%",
