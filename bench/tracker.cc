@@ -198,12 +198,16 @@ void BM_M3Candidates(benchmark::State& state) {
   state.counters["candidates"] = benchmark::Counter(candidates / std::max<size_t>(k, 1));
 }
 
+// MatchM4 at each frame's final pose; with state.range(0) != 0 also the band
+// sides (FindBandPartners once per frame, as RefineM4 does, and the refusal).
 void BM_M4Match(benchmark::State& state) {
   const Fixture& f = *g_fixture;
+  const bool bands = state.range(0) != 0;
   std::string error;
   const auto detector = MakeDetector(TrackerConfig{}.detector, &error);
   const TrackerConfig config;
   M4MatchOptions o;
+  o.face_border.refuse_bands = bands;
   o.max_distance_px = config.m4.max_distance_px;
   o.max_angle_deg = config.m4.max_angle_deg;
   o.min_length_px = config.m4.min_length_px;
@@ -224,7 +228,7 @@ void BM_M4Match(benchmark::State& state) {
   for (auto _ : state) {
     const size_t i = k % segments.size();
     const auto visible = VisibleEdges(*f.model, f.seq.camera, cam_from_world[i]);
-    const auto m = MatchM4(visible, segments[i], previous[i], o);
+    const auto m = MatchM4(visible, segments[i], previous[i], o, FindBandPartners(segments[i], o.face_border));
     matched += static_cast<double>(m.size());
     benchmark::DoNotOptimize(m.data());
     ++k;
@@ -298,7 +302,7 @@ int main(int argc, char** argv) {
   }
   benchmark::RegisterBenchmark("BM_Detect", ulysse::BM_Detect)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_M3Candidates", ulysse::BM_M3Candidates)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_M4Match", ulysse::BM_M4Match)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_M4Match", ulysse::BM_M4Match)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
   for (const char* strategy : {"prediction-first", "m3"}) {
     benchmark::RegisterBenchmark((std::string("BM_Step/") + strategy).c_str(),
                                  [strategy](benchmark::State& s) { ulysse::BM_Step(s, strategy); })

@@ -58,8 +58,9 @@ bool InsidePolygon(const Vector2& p, const std::vector<Vector2>& poly) {
 // interior lies left of each of its sides walked in winding order, seen from
 // its normal: n x (side direction) points into it. In the image, q lies left
 // of the projected A -> B when (A x B) . q > 0 (pinhole, both in front).
+// *crease: camera-facing faces on both sides.
 int FaceSide(const SiteModel& model, const ModelEdge& e, const std::vector<ProjectedFace>& faces,
-             const Vector3& A, const Vector3& B) {
+             const Vector3& A, const Vector3& B, bool* crease) {
   const Vector3 m = A.cross(B);
   int left = 0, right = 0;
   for (int f : e.faces) {
@@ -77,6 +78,7 @@ int FaceSide(const SiteModel& model, const ModelEdge& e, const std::vector<Proje
     if (side > 0) ++left;
     if (side < 0) ++right;
   }
+  *crease = left > 0 && right > 0;
   if (left > 0 && right == 0) return 1;
   if (right > 0 && left == 0) return -1;
   return 0;
@@ -148,7 +150,8 @@ std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& came
       continue;
     }
     const Vector3 D = B - A;
-    const int face_side = FaceSide(model, e, faces, A, B);
+    bool crease = false;
+    const int face_side = FaceSide(model, e, faces, A, B, &crease);
 
     hidden.clear();
     if (options.occlusion) {
@@ -208,6 +211,7 @@ std::vector<VisibleEdge> VisibleEdges(const SiteModel& model, const Camera& came
       piece.p1 = project(A + from * D);
       piece.p2 = project(A + to * D);
       piece.face_side = face_side;
+      piece.crease = crease;
       if ((piece.p2 - piece.p1).norm() < options.min_length_px) return;
       out.push_back(piece);
     };

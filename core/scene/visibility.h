@@ -24,6 +24,7 @@ struct VisibleEdge {
   // of p1 -> p2 (cross(p2 - p1, q - p1) > 0), -1 right, 0 on both sides (a
   // crease seen from the front) or no face (a free line).
   int face_side = 0;
+  bool crease = false;  // face_side 0 with faces on both sides
 };
 
 // Pieces come in edge id order, then along the edge from v1 to v2 (P1 is the

@@ -41,4 +41,78 @@ void MarkLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& se
   }
 }
 
+bool OnFaceSide(const VisibleEdge& edge, const Segment& line, const Segment& other) {
+  if (edge.face_side == 0) return edge.crease;
+  const Vector2 along = edge.p2 - edge.p1;
+  const double side = Cross(along, 0.5 * (other.p1 + other.p2) - 0.5 * (line.p1 + line.p2));
+  return side * edge.face_side > 0;
+}
+
+bool OppositePolarity(const Segment& a, const Segment& b) {
+  if (!(a.gradient_magnitude > 0) || !(b.gradient_magnitude > 0)) return false;
+  return std::cos(a.gradient_angle - b.gradient_angle) < 0;
+}
+
+std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const FaceBorderOptions& o) {
+  const int n = static_cast<int>(segments.size());
+  if (!o.enabled || !o.refuse_bands) return {};
+  // Sorted by line direction (mod pi), so that only nearly parallel pairs are tried.
+  std::vector<std::pair<double, int>> by_angle(n);
+  for (int i = 0; i < n; ++i) {
+    const Vector2 d = segments[i].p2 - segments[i].p1;
+    double a = std::atan2(d.y(), d.x());
+    if (a < 0) a += M_PI;
+    if (a >= M_PI) a -= M_PI;
+    by_angle[i] = {a, i};
+  }
+  std::sort(by_angle.begin(), by_angle.end());
+  // Bounding boxes grown by the widest band: most parallel pairs lie apart.
+  std::vector<Vector2> lo(n), hi(n);
+  for (int i = 0; i < n; ++i) {
+    lo[i] = segments[i].p1.cwiseMin(segments[i].p2).array() - o.max_gap_px;
+    hi[i] = segments[i].p1.cwiseMax(segments[i].p2).array() + o.max_gap_px;
+  }
+  const double max_angle = o.max_angle_deg * M_PI / 180;
+  std::vector<int> nearest(n, -1);
+  std::vector<double> nearest_gap(n, 0);
+  auto consider = [&](int i, int j) {
+    if ((lo[i].array() > hi[j].array()).any() || (lo[j].array() > hi[i].array()).any()) return;
+    const Segment& a = segments[i];
+    const Segment& b = segments[j];
+    if (!OppositePolarity(a, b)) return;
+    // A stripe parts the same two surfaces twice: its sides' contrasts agree.
+    const double contrast_ratio = std::max(a.gradient_magnitude, b.gradient_magnitude) /
+                                  std::min(a.gradient_magnitude, b.gradient_magnitude);
+    if (!(contrast_ratio <= o.max_band_contrast_ratio)) return;
+    const double la = (a.p2 - a.p1).norm(), lb = (b.p2 - b.p1).norm();
+    const Segment& longer = la >= lb ? a : b;
+    const Segment& shorter = la >= lb ? b : a;
+    const double long_length = std::max(la, lb), short_length = std::min(la, lb);
+    if (long_length < 1e-9) return;
+    const Vector2 u = (longer.p2 - longer.p1) / long_length;
+    const double gap = std::abs(Cross(u, 0.5 * (shorter.p1 + shorter.p2) - longer.p1));
+    if (!(gap >= o.min_gap_px && gap <= o.max_gap_px)) return;
+    if (LineAngleDeg(a.p1, a.p2, b.p1, b.p2) > o.max_angle_deg) return;
+    if (CoveredLength(longer.p1, longer.p2, shorter.p1, shorter.p2) < o.min_overlap_fraction * short_length) return;
+    for (const auto& [k, other] : {std::pair{i, j}, std::pair{j, i}}) {
+      if (nearest[k] < 0 || gap < nearest_gap[k]) nearest[k] = other, nearest_gap[k] = gap;
+    }
+  };
+  for (int s = 0; s < n; ++s) {
+    // Forward in angle, wrapping past pi to the directions just above 0.
+    for (int t = 1; t < n; ++t) {
+      const auto& [angle_t, j] = by_angle[(s + t) % n];
+      double diff = angle_t - by_angle[s].first;
+      if (s + t >= n) diff += M_PI;
+      if (diff > max_angle) break;
+      consider(by_angle[s].second, j);
+    }
+  }
+  std::vector<int> partner(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (nearest[i] >= 0 && nearest[nearest[i]] == i) partner[i] = nearest[i];
+  }
+  return partner;
+}
+
 }  // namespace ulysse

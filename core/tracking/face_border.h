@@ -4,7 +4,10 @@
 // that face the camera all lie on one side of it (VisibleEdge::face_side), its
 // image is the outermost of the parallel lines there: of two candidates that
 // run parallel and close, the one nearer the faces lies inside a face and is
-// refused for that edge.
+// refused for that edge. And a line that bounds a thin band lying inside one
+// of the edge's faces (paint, tape, a groove: two parallel lines whose
+// gradients point opposite ways) is not the edge's own, unless the band's
+// other side is another edge's (a door frame, a plank seen from the front).
 #include <vector>
 
 #include "core/features/segment.h"
@@ -18,6 +21,14 @@ struct FaceBorderOptions {
   double max_gap_px = 12;    // farther apart, they are not border and paint
   double max_angle_deg = 5;  // parallel
   double min_overlap_fraction = 0.5;  // along the two, of the shorter one's length
+  // Refuse the sides of thin bands (FindBandPartners; the gap, angle and
+  // overlap limits above). An edge whose border is not seen, with a stripe
+  // beside it, is then left unmatched: that costs less than a wrong match.
+  bool refuse_bands = true;
+  // A band's two sides part the same surfaces (a stripe on a face): their
+  // gradient magnitudes agree within this ratio. A border with a print line of
+  // another contrast inside it is no band.
+  double max_band_contrast_ratio = 1.5;
 };
 
 // Whether `outer` runs beside `inner` on the side of `edge` away from its faces
@@ -34,5 +45,21 @@ bool RunsBeyond(const VisibleEdge& edge, const Segment& inner, const Segment& ou
 void MarkLinesInsideFace(const VisibleEdge& edge, const std::vector<Segment>& segments,
                          const FaceBorderOptions& options, const std::vector<int>& candidates,
                          const std::vector<char>& may_be_outer, std::vector<char>* inside);
+
+// Whether two lines' image gradients point opposite ways (a band brighter or
+// darker than both sides lies between them). False when either is unknown.
+bool OppositePolarity(const Segment& a, const Segment& b);
+
+// For each segment, the other side of the thin band it bounds, or -1: the two
+// run parallel and overlap, min_gap_px..max_gap_px apart, with opposite
+// polarity and contrasts within max_band_contrast_ratio, and each is the other's nearest such line. Of a border with a
+// stripe inside its face the stripe's two sides pair (the stripe is narrower
+// than its inset) and the border stays free. Empty when !refuse_bands.
+// O(n log n + pairs of nearly parallel segments).
+std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const FaceBorderOptions& options);
+
+// Whether `other` lies beside `line` on a side of `edge` where one of its
+// camera-facing faces is (either side of a crease; never for a free line).
+bool OnFaceSide(const VisibleEdge& edge, const Segment& line, const Segment& other);
 
 }  // namespace ulysse

@@ -12,7 +12,8 @@ namespace ulysse {
 
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
-                             const std::map<int, Segment>& previous, const M4MatchOptions& o) {
+                             const std::map<int, Segment>& previous, const M4MatchOptions& o,
+                             const std::vector<int>& band_partner) {
   // Every passing (edge piece, segment) pair; each piece's pairs are contiguous.
   std::vector<M4Match> all;
   std::vector<std::pair<size_t, size_t>> range_of_piece(visible.size(), {0, 0});
@@ -58,7 +59,23 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
   }
   // The lowest cost of each segment over the edges: the edge that explains it.
   std::vector<double> best_cost(segments.size(), std::numeric_limits<double>::infinity());
-  for (const M4Match& m : all) best_cost[m.segment_index] = std::min(best_cost[m.segment_index], m.cost);
+  std::vector<int> best_edge(segments.size(), -1);
+  for (const M4Match& m : all) {
+    if (m.cost < best_cost[m.segment_index]) best_cost[m.segment_index] = m.cost, best_edge[m.segment_index] = m.edge_id;
+  }
+  // The side of a band inside an edge's face is not the edge's own, unless
+  // another edge explains the band's other side. Where the edge was matched at
+  // the previous step the gradient test has already held the candidate to
+  // that segment's polarity: of a border and a stripe's near side (whose far
+  // side went undetected) the border passes it and the stripe does not.
+  const bool bands = band_partner.size() == segments.size();
+  auto in_band = [&](const VisibleEdge& edge, int segment) {
+    if (!bands || band_partner[segment] < 0) return false;
+    if (o.check_gradient && previous.count(edge.edge_id)) return false;
+    const int partner = band_partner[segment];
+    const int other = best_edge[partner];
+    return (other < 0 || other == edge.edge_id) && OnFaceSide(edge, segments[segment], segments[partner]);
+  };
 
   std::vector<M4Match> pairs;
   std::vector<int> candidates;    // one piece's segments
@@ -74,7 +91,7 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
     }
     MarkLinesInsideFace(visible[piece], segments, o.face_border, candidates, may_be_outer, &inside);
     for (size_t k = begin; k < end; ++k) {
-      if (!inside[k - begin]) pairs.push_back(all[k]);
+      if (!inside[k - begin] && !in_band(visible[piece], all[k].segment_index)) pairs.push_back(all[k]);
     }
   }
   std::sort(pairs.begin(), pairs.end(),

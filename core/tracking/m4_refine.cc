@@ -55,11 +55,12 @@ M4Outcome RefineM4(const FrameEvidence& ev, const Rigid3& world_from_cam_start, 
   const SiteModel& model = *ev.model;
   const Camera& camera = *ev.camera;
   std::vector<VisibleEdge> visible;
+  const std::vector<int> band_partner = FindBandPartners(ev.segments, o.match.face_border);
   auto match = [&](const Rigid3& cam_from_world, double threshold) {
     M4MatchOptions m = o.match;
     m.max_distance_px = threshold;
     visible = VisibleEdges(model, camera, cam_from_world, o.visibility);
-    return MatchM4(visible, ev.segments, ev.previous, m);
+    return MatchM4(visible, ev.segments, ev.previous, m, band_partner);
   };
   auto solve = [&](const std::vector<M4Match>& matches, const Rigid3& start, bool final_round) {
     std::vector<LineMatch> lines;

@@ -1,6 +1,8 @@
 // Lines inside a face are not its border edge (core/tracking/face_border.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
 #include <vector>
 
 #include "core/features/detector_util.h"
@@ -11,6 +13,15 @@ namespace ulysse {
 namespace {
 
 Segment Seg(const Vector2& a, const Vector2& b) { return MakeSegment(a, b); }
+
+// A segment whose image gradient points along `gradient_angle` (radians).
+Segment Seg(const Vector2& a, const Vector2& b, double gradient_angle) {
+  Segment s = MakeSegment(a, b);
+  s.gradient_angle = gradient_angle;
+  s.gradient_magnitude = 20;
+  return s;
+}
+constexpr double kUp = -M_PI / 2, kDown = M_PI / 2;  // the brighter side is above / below
 
 // A horizontal model edge at y = 200 from x = 100 to 300, its face below it
 // in the image (y grows downwards: cross(p2 - p1, (0, 1)) > 0, the left side).
@@ -87,6 +98,123 @@ TEST(FaceBorder, M4MatchesTheBorderNotTheCloserStripe) {
   std::vector<M4Match> plain = MatchM4({edge}, s, {}, o);
   ASSERT_EQ(plain.size(), 1u);
   EXPECT_EQ(plain[0].segment_index, 1);
+}
+
+TEST(FaceBorder, TheTwoSidesOfAThinBandPairAndABorderBesideItStaysFree) {
+  const FaceBorderOptions o;
+  // A border at y = 200 (the face below it is brighter), a dark stripe inside
+  // the face 3 to 5 px below it, and, far off, a lone line.
+  const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown),    // 0: border
+                                  Seg({110, 203}, {290, 203}, kUp),      // 1: stripe's near side
+                                  Seg({290, 205}, {110, 205}, kDown),    // 2: its far side, drawn the other way
+                                  Seg({100, 260}, {300, 260}, kUp),      // 3: 55 px away: alone
+                                  Seg({100, 100}, {300, 100}, kUp),      // 4: with 5, the same polarity
+                                  Seg({100, 104}, {300, 104}, kUp),      // 5
+                                  Seg({100, 140}, {300, 149}, kUp),      // 6: with 7, 2.6 deg apart
+                                  Seg({100, 150}, {300, 150}, kDown)};   // 7
+  const std::vector<int> partner = FindBandPartners(s, o);
+  ASSERT_EQ(partner.size(), s.size());
+  // 0's nearest opposite line is 1, but 1's is 2: the stripe pairs, the border is free.
+  EXPECT_EQ(partner, std::vector<int>({-1, 2, 1, -1, -1, -1, 7, 6}));
+  // Past the angle limit, the same two lines are no band.
+  FaceBorderOptions strict = o;
+  strict.max_angle_deg = 2;
+  EXPECT_EQ(FindBandPartners(s, strict)[6], -1);
+  // A border and a print line of another contrast inside it (a real box's
+  // printed margin) are no band: a stripe parts the same surfaces twice.
+  std::vector<Segment> print = {Seg({100, 200}, {300, 200}, kDown), Seg({100, 204}, {300, 204}, kUp)};
+  print[0].gradient_magnitude = 50;
+  EXPECT_EQ(FindBandPartners(print, o), std::vector<int>({-1, -1}));
+  print[0].gradient_magnitude = 29;  // within 1.5 of 20
+  EXPECT_EQ(FindBandPartners(print, o), std::vector<int>({1, 0}));
+  // Unknown gradients (no magnitude) never pair; nor does anything when switched off.
+  std::vector<Segment> plain = {Seg({100, 200}, {300, 200}), Seg({100, 204}, {300, 204})};
+  EXPECT_EQ(FindBandPartners(plain, o), std::vector<int>({-1, -1}));
+  FaceBorderOptions off = o;
+  off.refuse_bands = false;
+  EXPECT_TRUE(FindBandPartners(s, off).empty());
+  // Directions on both sides of 0 / 180 deg are parallel too.
+  const std::vector<Segment> wrap = {Seg({100, 200}, {300, 199}, kDown), Seg({100, 204}, {300, 205}, kUp)};
+  EXPECT_EQ(FindBandPartners(wrap, o), std::vector<int>({1, 0}));
+}
+
+TEST(FaceBorder, M4LeavesAnEdgeUnmatchedWhenOnlyAStripeIsSeenNearIt) {
+  // The border itself is not seen (its face and the background alike); the
+  // stripe's near side is the only line beside it, and its far side deeper in the face.
+  const VisibleEdge edge = EdgeWithFaceBelow();
+  const std::vector<Segment> s = {Seg({110, 203}, {290, 203}, kUp), Seg({110, 205}, {290, 205}, kDown)};
+  M4MatchOptions o;
+  EXPECT_TRUE(MatchM4({edge}, s, {}, o, FindBandPartners(s, o.face_border)).empty());
+  // Without the band rule, the near side passes for the border (nothing runs beyond it).
+  o.face_border.refuse_bands = false;
+  const std::vector<M4Match> plain = MatchM4({edge}, s, {}, o, FindBandPartners(s, o.face_border));
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].segment_index, 0);
+  // With the border seen, it is matched and the stripe refused.
+  o.face_border.refuse_bands = true;
+  const std::vector<Segment> seen = {s[0], s[1], Seg({100, 200}, {300, 200}, kDown)};
+  const std::vector<M4Match> border = MatchM4({edge}, seen, {}, o, FindBandPartners(seen, o.face_border));
+  ASSERT_EQ(border.size(), 1u);
+  EXPECT_EQ(border[0].segment_index, 2);
+}
+
+TEST(FaceBorder, OnlyABandOnTheFaceSideIsRefused) {
+  // The border and a line 4 px beyond it (away from the face: a background
+  // object's side) bound a band outside the face: the border stays the edge's.
+  const VisibleEdge edge = EdgeWithFaceBelow();
+  const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({100, 196}, {300, 196}, kUp)};
+  EXPECT_FALSE(OnFaceSide(edge, s[0], s[1]));
+  EXPECT_TRUE(OnFaceSide(edge, s[1], s[0]));
+  M4MatchOptions o;
+  o.max_distance_px = 3;  // the background line is no candidate itself
+  const std::vector<M4Match> m = MatchM4({edge}, s, {}, o, FindBandPartners(s, o.face_border));
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].segment_index, 0);
+  // A crease has faces on both sides; a free line none.
+  VisibleEdge crease = edge;
+  crease.face_side = 0;
+  crease.crease = true;
+  EXPECT_TRUE(OnFaceSide(crease, s[0], s[1]));
+  crease.crease = false;
+  EXPECT_FALSE(OnFaceSide(crease, s[0], s[1]));
+}
+
+TEST(FaceBorder, AnEdgeMatchedBeforeKeepsItsBorderBesideAStripesLoneSide) {
+  // The border and the near side of a stripe whose far side went undetected:
+  // a band inside the face. With no history the edge stays unmatched; matched
+  // at the previous step (the border's polarity), the gradient test tells the
+  // two apart and the border is kept.
+  const VisibleEdge edge = EdgeWithFaceBelow();
+  const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({110, 203}, {290, 203}, kUp)};
+  M4MatchOptions o;
+  const std::vector<int> partner = FindBandPartners(s, o.face_border);
+  ASSERT_EQ(partner, std::vector<int>({1, 0}));
+  EXPECT_TRUE(MatchM4({edge}, s, {}, o, partner).empty());
+  const std::map<int, Segment> previous = {{edge.edge_id, s[0]}};
+  const std::vector<M4Match> m = MatchM4({edge}, s, previous, o, partner);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].segment_index, 0);
+}
+
+TEST(FaceBorder, ABandWhoseOtherSideIsAnotherEdgesIsAThinFace) {
+  // A plank's front face seen from the front: its top and bottom edges, 4 px
+  // apart, are both model edges; each keeps its own line.
+  VisibleEdge top = EdgeWithFaceBelow();
+  VisibleEdge bottom = top;
+  bottom.edge_id = 8;
+  bottom.p1 = {100, 204};
+  bottom.p2 = {300, 204};
+  bottom.face_side = -1;
+  const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({100, 204}, {300, 204}, kUp)};
+  M4MatchOptions o;
+  const std::vector<int> partner = FindBandPartners(s, o.face_border);
+  ASSERT_EQ(partner, std::vector<int>({1, 0}));
+  const std::vector<M4Match> m = MatchM4({top, bottom}, s, {}, o, partner);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].edge_id, 7);
+  EXPECT_EQ(m[0].segment_index, 0);
+  EXPECT_EQ(m[1].edge_id, 8);
+  EXPECT_EQ(m[1].segment_index, 1);
 }
 
 }  // namespace

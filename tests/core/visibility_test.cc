@@ -106,12 +106,14 @@ TEST(Visibility, FaceSideIsTheSideOfTheVisibleFaces) {
     if (front == 2) {
       ++creases;
       EXPECT_EQ(v.face_side, 0) << "edge " << v.edge_id;
+      EXPECT_TRUE(v.crease) << "edge " << v.edge_id;
       continue;
     }
     ++outline;
     const Vector2 d = v.p2 - v.p1, c = centre - v.p1;
     const int centre_side = d.x() * c.y() - d.y() * c.x() > 0 ? 1 : -1;
     EXPECT_EQ(v.face_side, centre_side) << "edge " << v.edge_id;
+    EXPECT_FALSE(v.crease) << "edge " << v.edge_id;
   }
   EXPECT_EQ(creases, 3);
   EXPECT_EQ(outline, 6);
@@ -122,6 +124,7 @@ TEST(Visibility, FaceSideIsTheSideOfTheVisibleFaces) {
     if (!with_line.edges[v.edge_id].faces.empty()) continue;
     seen_line = true;
     EXPECT_EQ(v.face_side, 0);
+    EXPECT_FALSE(v.crease);
   }
   EXPECT_TRUE(seen_line);
 }
