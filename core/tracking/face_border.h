@@ -23,8 +23,11 @@ struct FaceBorderOptions {
   double min_overlap_fraction = 0.5;  // along the two, of the shorter one's length
   // Refuse the sides of thin bands (FindBandPartners; the gap, angle and
   // overlap limits above). An edge whose border is not seen, with a stripe
-  // beside it, is then left unmatched: that costs less than a wrong match.
-  bool refuse_bands = true;
+  // beside it, is then left unmatched. Off by default: measured on painted
+  // runs it removed wrong-OK frames on the seeds it was designed on and added
+  // others on new seeds (bench/README.md, "thin bands"): the matches it
+  // takes away let some runs settle on a wrong pose.
+  bool refuse_bands = false;
   // A band's two sides part the same surfaces (a stripe on a face): their
   // gradient magnitudes agree within this ratio. A border with a print line of
   // another contrast inside it is no band.

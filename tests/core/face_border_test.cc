@@ -100,8 +100,22 @@ TEST(FaceBorder, M4MatchesTheBorderNotTheCloserStripe) {
   EXPECT_EQ(plain[0].segment_index, 1);
 }
 
+// The band rule is off by default (face_border.h); these tests switch it on.
+FaceBorderOptions WithBands() {
+  FaceBorderOptions o;
+  o.refuse_bands = true;
+  return o;
+}
+
+M4MatchOptions M4WithBands() {
+  M4MatchOptions o;
+  o.face_border = WithBands();
+  return o;
+}
+
 TEST(FaceBorder, TheTwoSidesOfAThinBandPairAndABorderBesideItStaysFree) {
-  const FaceBorderOptions o;
+  const FaceBorderOptions o = WithBands();
+  EXPECT_TRUE(FindBandPartners({Seg({100, 200}, {300, 200}, kDown)}, FaceBorderOptions{}).empty());  // off by default
   // A border at y = 200 (the face below it is brighter), a dark stripe inside
   // the face 3 to 5 px below it, and, far off, a lone line.
   const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown),    // 0: border
@@ -143,7 +157,7 @@ TEST(FaceBorder, M4LeavesAnEdgeUnmatchedWhenOnlyAStripeIsSeenNearIt) {
   // stripe's near side is the only line beside it, and its far side deeper in the face.
   const VisibleEdge edge = EdgeWithFaceBelow();
   const std::vector<Segment> s = {Seg({110, 203}, {290, 203}, kUp), Seg({110, 205}, {290, 205}, kDown)};
-  M4MatchOptions o;
+  M4MatchOptions o = M4WithBands();
   EXPECT_TRUE(MatchM4({edge}, s, {}, o, FindBandPartners(s, o.face_border)).empty());
   // Without the band rule, the near side passes for the border (nothing runs beyond it).
   o.face_border.refuse_bands = false;
@@ -165,7 +179,7 @@ TEST(FaceBorder, OnlyABandOnTheFaceSideIsRefused) {
   const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({100, 196}, {300, 196}, kUp)};
   EXPECT_FALSE(OnFaceSide(edge, s[0], s[1]));
   EXPECT_TRUE(OnFaceSide(edge, s[1], s[0]));
-  M4MatchOptions o;
+  M4MatchOptions o = M4WithBands();
   o.max_distance_px = 3;  // the background line is no candidate itself
   const std::vector<M4Match> m = MatchM4({edge}, s, {}, o, FindBandPartners(s, o.face_border));
   ASSERT_EQ(m.size(), 1u);
@@ -186,7 +200,7 @@ TEST(FaceBorder, AnEdgeMatchedBeforeKeepsItsBorderBesideAStripesLoneSide) {
   // two apart and the border is kept.
   const VisibleEdge edge = EdgeWithFaceBelow();
   const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({110, 203}, {290, 203}, kUp)};
-  M4MatchOptions o;
+  M4MatchOptions o = M4WithBands();
   const std::vector<int> partner = FindBandPartners(s, o.face_border);
   ASSERT_EQ(partner, std::vector<int>({1, 0}));
   EXPECT_TRUE(MatchM4({edge}, s, {}, o, partner).empty());
@@ -206,7 +220,7 @@ TEST(FaceBorder, ABandWhoseOtherSideIsAnotherEdgesIsAThinFace) {
   bottom.p2 = {300, 204};
   bottom.face_side = -1;
   const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown), Seg({100, 204}, {300, 204}, kUp)};
-  M4MatchOptions o;
+  M4MatchOptions o = M4WithBands();
   const std::vector<int> partner = FindBandPartners(s, o.face_border);
   ASSERT_EQ(partner, std::vector<int>({1, 0}));
   const std::vector<M4Match> m = MatchM4({top, bottom}, s, {}, o, partner);
