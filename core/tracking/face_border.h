@@ -4,10 +4,11 @@
 // that face the camera all lie on one side of it (VisibleEdge::face_side), its
 // image is the outermost of the parallel lines there: of two candidates that
 // run parallel and close, the one nearer the faces lies inside a face and is
-// refused for that edge. And a line that bounds a thin band lying inside one
-// of the edge's faces (paint, tape, a groove: two parallel lines whose
-// gradients point opposite ways) is not the edge's own, unless the band's
-// other side is another edge's (a door frame, a plank seen from the front).
+// refused for that edge. Optionally (refuse_bands, off by default), a line
+// that bounds a thin band lying inside one of the edge's faces (paint, tape, a
+// groove: two parallel lines whose gradients point opposite ways) is not the
+// edge's own either, unless the band's other side is another edge's (a door
+// frame, a plank seen from the front).
 #include <vector>
 
 #include "core/features/segment.h"
@@ -55,9 +56,10 @@ bool OppositePolarity(const Segment& a, const Segment& b);
 
 // For each segment, the other side of the thin band it bounds, or -1: the two
 // run parallel and overlap, min_gap_px..max_gap_px apart, with opposite
-// polarity and contrasts within max_band_contrast_ratio, and each is the other's nearest such line. Of a border with a
-// stripe inside its face the stripe's two sides pair (the stripe is narrower
-// than its inset) and the border stays free. Empty when !refuse_bands.
+// polarity and contrasts within max_band_contrast_ratio, and each is the
+// other's nearest such line. Of a border with a stripe inside its face the
+// stripe's two sides pair (the stripe is narrower than its inset) and the
+// border stays free. Empty when !refuse_bands.
 // O(n log n + pairs of nearly parallel segments).
 std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const FaceBorderOptions& options);
 
