@@ -57,18 +57,20 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
     }
     range_of_piece[piece].second = all.size();
   }
+  const bool bands = band_partner.size() == segments.size();
   // The lowest cost of each segment over the edges: the edge that explains it.
   std::vector<double> best_cost(segments.size(), std::numeric_limits<double>::infinity());
-  std::vector<int> best_edge(segments.size(), -1);
+  std::vector<int> best_edge(bands ? segments.size() : 0, -1);  // only the band test reads it
   for (const M4Match& m : all) {
-    if (m.cost < best_cost[m.segment_index]) best_cost[m.segment_index] = m.cost, best_edge[m.segment_index] = m.edge_id;
+    if (!(m.cost < best_cost[m.segment_index])) continue;
+    best_cost[m.segment_index] = m.cost;
+    if (bands) best_edge[m.segment_index] = m.edge_id;
   }
   // The side of a band inside an edge's face is not the edge's own, unless
   // another edge explains the band's other side. Where the edge was matched at
   // the previous step the gradient test has already held the candidate to
   // that segment's polarity: of a border and a stripe's near side (whose far
   // side went undetected) the border passes it and the stripe does not.
-  const bool bands = band_partner.size() == segments.size();
   auto in_band = [&](const VisibleEdge& edge, int segment) {
     if (!bands || band_partner[segment] < 0) return false;
     if (o.check_gradient && previous.count(edge.edge_id)) return false;

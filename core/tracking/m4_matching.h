@@ -37,10 +37,9 @@ struct M4Match {
 // its own edge). `previous`: the segments matched per edge at the previous
 // step, for the gradient test. Of two candidates of an edge that run
 // parallel and close, the one inside the edge's face is refused
-// (face_border.h), and so is a side of a thin band (`band_partner`, from
-// FindBandPartners of `segments`, empty unless face_border.refuse_bands)
-// inside the face whose other side no other
-// edge explains better. Sorted by edge id.
+// (face_border.h). So is a side of a thin band inside the face whose other
+// side no other edge explains better (`band_partner`: FindBandPartners of
+// `segments`, empty unless face_border.refuse_bands). Sorted by edge id.
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& options,
