@@ -379,6 +379,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   if (s.last_odom_from_robot) FromRigid3(*s.last_odom_from_robot, out->mutable_last_odom_from_robot());
   FromRigid3(s.last_motion, out->mutable_last_motion());
   out->set_consecutive_lost(s.consecutive_lost);
+  out->set_coasted_frames(s.coasted_frames);
   out->set_steps(s.steps);
   out->set_reset_pending(s.reset_pending);
   auto* f = out->mutable_filter();
@@ -444,6 +445,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   }
   if (!ToRigid3(s.last_motion(), "state.last_motion", &state.last_motion, error)) return false;
   state.consecutive_lost = s.consecutive_lost();
+  state.coasted_frames = s.coasted_frames();
   state.steps = s.steps();
   state.reset_pending = s.reset_pending();
   // A state written before the integrity fields has no filter: it starts

@@ -351,6 +351,7 @@ void Localizer::StartTrack() {
   state_.matched.clear();
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
+  state_.coasted_frames = 0;
   state_.consecutive_unfused = 0;
   state_.unfused_doubtful = 0;
   state_.previous_fused = false;
@@ -366,7 +367,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const TrackerConfig& cfg = config_;
   const IntegrityOptions& icfg = cfg.integrity;
   const bool planar = motion_.model == MotionModel::kPlanar;
-  const double widen = state_.consecutive_lost > 0 ? cfg.m3.lost_bounds_scale : 1.0;
+  // After LOST or dead reckoning the belief is the odometry's: M3 bounds widen.
+  const double widen = state_.consecutive_lost > 0 || state_.coasted_frames > 0 ? cfg.m3.lost_bounds_scale : 1.0;
   const MotionBounds& bounds = planar ? cfg.m3.bounds : cfg.m3.free_bounds;
   std::vector<std::string> notes;  // non-fatal remarks that make a result DEGRADED
 
@@ -451,6 +453,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     result.matched.clear();
     state_.status = TrackStatus::kLost;
     ++state_.consecutive_lost;
+    state_.coasted_frames = 0;
     ++state_.consecutive_unfused;
     ++state_.unfused_doubtful;
     state_.previous_fused = false;
@@ -757,6 +760,11 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 
   M4Outcome chosen;
   BasicVerdict verdict;
+  // What M4 from the prediction saw: model edges in view, edges matched.
+  std::optional<std::pair<int, int>> at_prediction;
+  auto note_prediction = [&](const M4Outcome& e) {
+    at_prediction = {e.visible, e.valid ? static_cast<int>(e.matches.size()) : e.failed_matches};
+  };
   M3SearchResult m3;
   bool m3_ran = false;
   M4Outcome other;  // the other path's outcome, a rival when distinct
@@ -773,6 +781,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     BasicVerdict pred_verdict;
     if (prediction_first) {
       from_prediction = run_m4(predicted, m4_prior);
+      note_prediction(from_prediction);
       pred_verdict = judge(from_prediction);
       auto accepted = [&]() {
         return pred_verdict.status == TrackStatus::kOk && consistent(innovation(from_prediction));
@@ -782,6 +791,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       if (banded && (!accepted() || !symmetric_starts(from_prediction).empty())) {
         detect_everywhere();
         from_prediction = run_m4(predicted, m4_prior);
+        note_prediction(from_prediction);
         pred_verdict = judge(from_prediction);
       }
       if (accepted()) {
@@ -814,6 +824,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       if (!prediction_first && m3_verdict.status == TrackStatus::kLost) {
         // The paper's path; M4 from the prediction only as a fallback.
         from_prediction = run_m4(predicted, m4_prior);
+        note_prediction(from_prediction);
         pred_verdict = judge(from_prediction);
       }
       const bool pred_ran = prediction_first || m3_verdict.status == TrackStatus::kLost;
@@ -841,11 +852,44 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   result.m4_rounds = chosen.rounds;
 
   if (verdict.status == TrackStatus::kLost) {
-    set_lost(verdict.reason.empty() ? "no consistent pose" : verdict.reason);
+    const std::string why = verdict.reason.empty() ? "no consistent pose" : verdict.reason;
+    // Too few of the model's edges in view to fix the pose, and those few
+    // where the belief puts them: dead reckoning, not LOST (CoastOptions).
+    const CoastOptions& co = cfg.coast;
+    const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
+                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 &&
+                             (state_.previous_fused || state_.coasted_frames > 0);
+    const bool view_agrees = at_prediction && at_prediction->first < co.max_visible_edges &&
+                             at_prediction->second >= co.min_matched_fraction * at_prediction->first;
+    if (!init && from_odometry && !chosen.valid && belief_held && view_agrees &&
+        state_.coasted_frames < co.max_frames && filter_.PositionSigma() <= co.max_position_sigma_m) {
+      ++state_.coasted_frames;
+      state_.status = TrackStatus::kDegraded;
+      state_.previous_passed = false;
+      state_.previous_fused = false;
+      state_.last_motion = Rigid3();
+      state_.prediction_error_px = IntegrityFigures::kNaN;
+      ++state_.consecutive_unfused;
+      result.status = TrackStatus::kDegraded;
+      result.path = "odometry";
+      result.world_from_cam = predicted;
+      result.attitude = AttitudeFromCamFromWorld(predicted.Inverse());
+      result.covariance = filter_.state().covariance;
+      result.visible_edges = at_prediction->first;
+      result.matched.clear();
+      result.integrity.position_sigma_m = filter_.PositionSigma();
+      result.integrity.rotation_sigma_deg = filter_.RotationSigmaDeg();
+      result.reason = Format("on the odometry alone (frame %.0f of at most %.0f): %.0f model edges in view, ",
+                             state_.coasted_frames, co.max_frames, at_prediction->first) +
+                      why;
+      return finish();
+    }
+    set_lost(why);
     // The belief moved by the odometry is the next frame's prediction.
     after_refusal();
     return finish();
   }
+  state_.coasted_frames = 0;
 
   // --- Integrity ---------------------------------------------------------
   const Clock::time_point t_integrity = Clock::now();

@@ -87,8 +87,19 @@ M4Outcome RefineM4(const FrameEvidence& ev, const Rigid3& world_from_cam_start, 
     }
   }
   e.rounds = r.rounds;
+  // Distinct edges of `visible` with pieces of at least the matching length.
+  auto count_visible = [&]() {
+    std::vector<int> ids;
+    for (const VisibleEdge& v : visible) {
+      if ((v.p2 - v.p1).norm() >= o.match.min_length_px) ids.push_back(v.edge_id);
+    }
+    std::sort(ids.begin(), ids.end());
+    return static_cast<int>(std::unique(ids.begin(), ids.end()) - ids.begin());
+  };
   if (!r.ok || r.matches.empty() || !r.cam_from_world.IsFinite()) {
     e.failure = r.message.empty() ? "M4 found no pose" : r.message;
+    e.visible = count_visible();  // what the stopping round's pose put in view
+    e.failed_matches = r.counts.empty() ? 0 : r.counts.back();
   } else {
     e.valid = true;
     e.cam_from_world = r.cam_from_world;
@@ -96,17 +107,14 @@ M4Outcome RefineM4(const FrameEvidence& ev, const Rigid3& world_from_cam_start, 
     e.summary = std::move(r.summary);
     // What the image shows at the final pose, for the integrity figures.
     visible = VisibleEdges(model, camera, e.cam_from_world, o.visibility);
-    std::vector<int> ids;
     std::array<bool, 16> seen_cells{}, matched_cells{};
     for (const VisibleEdge& v : visible) {
       const double length = (v.p2 - v.p1).norm();
       if (length < o.match.min_length_px) continue;
-      ids.push_back(v.edge_id);
       e.visible_length_px += length;
       MarkCells(camera, v.p1, v.p2, &seen_cells);
     }
-    std::sort(ids.begin(), ids.end());
-    e.visible = static_cast<int>(std::unique(ids.begin(), ids.end()) - ids.begin());
+    e.visible = count_visible();
     for (size_t i = 0; i < e.matches.size(); ++i) {
       const M4Match& m = e.matches[i];
       const double residual = i < e.summary.residuals_px.size() ? e.summary.residuals_px[i] : 0.0;

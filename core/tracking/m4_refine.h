@@ -45,7 +45,9 @@ struct M4Outcome {
   std::vector<M4Match> matches;
   LinePoseSummary summary;     // of the last M2 run, on `matches`
   int rounds = 0;
-  int visible = 0;             // distinct model edges visible at the final pose (pieces >= min length)
+  int visible = 0;             // distinct model edges visible at the final pose (pieces >= min length);
+                               // not valid: at the pose of the round that stopped it
+  int failed_matches = 0;      // not valid: the edges that round matched (too few)
   double support_px = 0;       // image length explained: covered length of the matches within support_residual_px
   double visible_length_px = 0;  // length of the visible pieces >= min length
   double coverage = 0;         // matched edges / visible edges

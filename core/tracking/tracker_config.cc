@@ -271,6 +271,11 @@ const std::vector<Field>& Fields() {
                     ULYSSE_REF(double, relocalization.precision_exponent), 0, false));
     f.push_back(Dbl("relocalization.symmetric_ambiguity_ratio",
                     ULYSSE_REF(double, relocalization.symmetric_ambiguity_ratio), 0, true));
+    // dead reckoning through views without enough model edges
+    f.push_back(Int("coast.max_frames", ULYSSE_REF(int, coast.max_frames), 0));
+    f.push_back(Int("coast.max_visible_edges", ULYSSE_REF(int, coast.max_visible_edges), 0));
+    f.push_back(Dbl("coast.min_matched_fraction", ULYSSE_REF(double, coast.min_matched_fraction), 0, false));
+    f.push_back(Dbl("coast.max_position_sigma_m", ULYSSE_REF(double, coast.max_position_sigma_m), 0, true));
     // detection bands
     f.push_back(Bool("bands.enabled", ULYSSE_REF(bool, bands.enabled)));
     f.push_back(Dbl("bands.sigma_scale", ULYSSE_REF(double, bands.sigma_scale), 0, false));

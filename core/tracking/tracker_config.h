@@ -184,6 +184,19 @@ struct RelocalizationOptions {
   double symmetric_ambiguity_ratio = 0.75;
 };
 
+// Dead reckoning through a view that holds too few of the model's edges to
+// fix the pose (a blank wall, a box in front of the camera, the model's end):
+// while what little the belief puts in view agrees with the image, the frame
+// is DEGRADED at the belief moved by the odometry instead of LOST, and no
+// global search starts. An image that shows what the belief does not (many
+// predicted edges, few of them matched: a kidnap) is LOST as before.
+struct CoastOptions {
+  int max_frames = 5;                // frames in a row (0: never; LOST at once)
+  int max_visible_edges = 8;         // the belief must put fewer model edges than this in view...
+  double min_matched_fraction = 0.5; // ...and the image must show this share of them
+  double max_position_sigma_m = 0.3; // the belief's sigma after the odometry's step, at most
+};
+
 struct TrackerConfig {
   DetectorOptions detector;
   PredictionMode prediction = PredictionMode::kOdometry;  // falls back to constant velocity
@@ -199,6 +212,7 @@ struct TrackerConfig {
   OdometryErrorModel odometry;
   ConstantVelocityModel constant_velocity;
   RelocalizationOptions relocalization;
+  CoastOptions coast;
   DetectionBandOptions bands;
 };
 

@@ -93,6 +93,54 @@ TEST(IntegrityGate, LostReportsTheLastTrustedPoseAndItsAge) {
   }
 }
 
+// A view that holds too few of the model's edges to fix the pose (the
+// warehouse's aisle end, a box in front of the camera): the frame is DEGRADED
+// at the belief moved by the odometry, right, and the track goes on from it;
+// without dead reckoning the same frame is LOST (and a global search follows,
+// which in this aisle finds only its copies).
+TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
+  sim::RunOptions options;
+  options.frames = 50;
+  options.seed = 1020;  // frame 47 shows 6 model edges, 3 of them matchable
+  options.odometry_scale = 1.0;
+  const SimulatedRun run("warehouse", options);
+  for (const bool coast : {true, false}) {
+    SCOPED_TRACE(coast ? "dead reckoning on" : "dead reckoning off");
+    TrackerConfig config;
+    if (!coast) config.coast.max_frames = 0;
+    auto localizer = run.MakeLocalizer(config);
+    localizer->Reset(run.sequence().initial_world_from_cam.value());
+    int coasted = 0, lost = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kLost) {
+        ++lost;
+        continue;
+      }
+      if (r.path == "odometry") {
+        ++coasted;
+        EXPECT_EQ(r.status, TrackStatus::kDegraded);
+        EXPECT_NE(r.reason.find("on the odometry alone"), std::string::npos);
+        EXPECT_TRUE(r.matched.empty());
+        EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
+        EXPECT_GT(r.integrity.position_sigma_m, 0);
+        EXPECT_FALSE(r.relocalization.has_value());
+      }
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+    }
+    if (coast) {
+      EXPECT_GE(coasted, 1);
+      EXPECT_EQ(lost, 0);
+      EXPECT_EQ(localizer->state().coasted_frames, 0) << "the image fixed the pose again";
+    } else {
+      EXPECT_EQ(coasted, 0);
+      EXPECT_GE(lost, 1);
+    }
+  }
+}
+
 // Frames refused only as too noisy while they match most of the visible
 // edges where the belief puts them (here: an error bound no fit can meet)
 // leave the belief standing: the track follows it, right, and no global
