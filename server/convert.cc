@@ -304,6 +304,9 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   if (std::isfinite(f.odometry_scale)) g->set_odometry_scale(f.odometry_scale);
   if (std::isfinite(f.odometry_rotation_scale)) g->set_odometry_rotation_scale(f.odometry_rotation_scale);
   g->set_confirming(f.confirming);
+  g->set_twin_matches(f.twin_matches);
+  if (std::isfinite(f.twin_shift_m)) g->set_twin_shift_m(f.twin_shift_m);
+  if (std::isfinite(f.twin_shift_deg)) g->set_twin_shift_deg(f.twin_shift_deg);
   out->clear_last_trusted_world_from_cam();
   if (r.has_last_trusted) {
     FromRigid3(r.last_trusted_world_from_cam, out->mutable_last_trusted_world_from_cam());
@@ -322,6 +325,9 @@ IntegrityFigures ToIntegrityFigures(const v1::Integrity& g) {
   f.rival_excluded = g.rival_excluded();
   f.rivals_checked = g.rivals_checked();
   f.confirming = g.confirming();
+  f.twin_matches = g.twin_matches();
+  if (g.has_twin_shift_m()) f.twin_shift_m = g.twin_shift_m();
+  if (g.has_twin_shift_deg()) f.twin_shift_deg = g.twin_shift_deg();
   if (g.has_innovation_sigma()) f.innovation_sigma = g.innovation_sigma();
   if (g.has_innovation_gate()) f.innovation_gate = g.innovation_gate();
   if (g.has_position_sigma_m()) f.position_sigma_m = g.position_sigma_m();

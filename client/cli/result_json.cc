@@ -38,7 +38,10 @@ nlohmann::json IntegrityJson(const StepResult& r) {
                       {"rivals_checked", f.rivals_checked},
                       {"odometry_scale", Number(f.odometry_scale)},
                       {"odometry_rotation_scale", Number(f.odometry_rotation_scale)},
-                      {"confirming", f.confirming}};
+                      {"confirming", f.confirming},
+                      {"twin_matches", f.twin_matches},
+                      {"twin_shift_m", Number(f.twin_shift_m)},
+                      {"twin_shift_deg", Number(f.twin_shift_deg)}};
   if (r.has_last_trusted) {
     j["last_trusted"] = {{"world_from_cam", TumJson(r.last_trusted_world_from_cam)},
                          {"age_frames", r.last_trusted_age_frames},

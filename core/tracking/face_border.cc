@@ -10,6 +10,22 @@ namespace {
 
 double Cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+// Whether a and b run parallel within max_angle_deg, overlap over
+// min_overlap_fraction of the shorter and lie min_gap_px..max_gap_px apart
+// (the shorter's middle from the longer's line); *gap when so.
+bool ParallelAndClose(const Segment& a, const Segment& b, const FaceBorderOptions& o, double* gap) {
+  const double la = (a.p2 - a.p1).norm(), lb = (b.p2 - b.p1).norm();
+  const Segment& longer = la >= lb ? a : b;
+  const Segment& shorter = la >= lb ? b : a;
+  const double long_length = std::max(la, lb), short_length = std::min(la, lb);
+  if (long_length < 1e-9) return false;
+  const Vector2 u = (longer.p2 - longer.p1) / long_length;
+  *gap = std::abs(Cross(u, 0.5 * (shorter.p1 + shorter.p2) - longer.p1));
+  if (!(*gap >= o.min_gap_px && *gap <= o.max_gap_px)) return false;
+  if (LineAngleDeg(a.p1, a.p2, b.p1, b.p2) > o.max_angle_deg) return false;
+  return CoveredLength(longer.p1, longer.p2, shorter.p1, shorter.p2) >= o.min_overlap_fraction * short_length;
+}
+
 }  // namespace
 
 bool RunsBeyond(const VisibleEdge& edge, const Segment& inner, const Segment& outer, const FaceBorderOptions& o) {
@@ -84,16 +100,8 @@ std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const Fa
     const double contrast_ratio = std::max(a.gradient_magnitude, b.gradient_magnitude) /
                                   std::min(a.gradient_magnitude, b.gradient_magnitude);
     if (!(contrast_ratio <= o.max_band_contrast_ratio)) return;
-    const double la = (a.p2 - a.p1).norm(), lb = (b.p2 - b.p1).norm();
-    const Segment& longer = la >= lb ? a : b;
-    const Segment& shorter = la >= lb ? b : a;
-    const double long_length = std::max(la, lb), short_length = std::min(la, lb);
-    if (long_length < 1e-9) return;
-    const Vector2 u = (longer.p2 - longer.p1) / long_length;
-    const double gap = std::abs(Cross(u, 0.5 * (shorter.p1 + shorter.p2) - longer.p1));
-    if (!(gap >= o.min_gap_px && gap <= o.max_gap_px)) return;
-    if (LineAngleDeg(a.p1, a.p2, b.p1, b.p2) > o.max_angle_deg) return;
-    if (CoveredLength(longer.p1, longer.p2, shorter.p1, shorter.p2) < o.min_overlap_fraction * short_length) return;
+    double gap = 0;
+    if (!ParallelAndClose(a, b, o, &gap)) return;
     for (const auto& [k, other] : {std::pair{i, j}, std::pair{j, i}}) {
       if (nearest[k] < 0 || gap < nearest_gap[k]) nearest[k] = other, nearest_gap[k] = gap;
     }
@@ -113,6 +121,28 @@ std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const Fa
     if (nearest[i] >= 0 && nearest[nearest[i]] == i) partner[i] = nearest[i];
   }
   return partner;
+}
+
+std::vector<char> HasParallelTwin(const std::vector<Segment>& segments, const std::vector<int>& which,
+                                  const FaceBorderOptions& o) {
+  std::vector<char> claimed(segments.size(), 0);
+  for (int i : which) claimed[i] = 1;
+  std::vector<char> twin(which.size(), 0);
+  for (size_t k = 0; k < which.size(); ++k) {
+    const Segment& a = segments[which[k]];
+    const Vector2 lo = a.p1.cwiseMin(a.p2).array() - o.max_gap_px;
+    const Vector2 hi = a.p1.cwiseMax(a.p2).array() + o.max_gap_px;
+    for (size_t j = 0; j < segments.size() && !twin[k]; ++j) {
+      if (claimed[j]) continue;
+      const Segment& b = segments[j];
+      if ((b.p1.cwiseMax(b.p2).array() < lo.array()).any() || (b.p1.cwiseMin(b.p2).array() > hi.array()).any()) {
+        continue;
+      }
+      double gap = 0;
+      twin[k] = ParallelAndClose(a, b, o, &gap);
+    }
+  }
+  return twin;
 }
 
 }  // namespace ulysse

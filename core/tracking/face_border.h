@@ -63,6 +63,12 @@ bool OppositePolarity(const Segment& a, const Segment& b);
 // O(n log n + pairs of nearly parallel segments).
 std::vector<int> FindBandPartners(const std::vector<Segment>& segments, const FaceBorderOptions& options);
 
+// For each of `which` (indices into `segments`, the matched ones): whether a
+// segment not in `which` runs parallel and close beside it (the gap, angle and
+// overlap limits of `options`): a line that another line could stand in for
+// (a stripe's other side, a border's paint), the match a choice between two.
+std::vector<char> HasParallelTwin(const std::vector<Segment>& segments, const std::vector<int>& which,
+                                  const FaceBorderOptions& options);
 // Whether `other` lies beside `line` on a side of `edge` where one of its
 // camera-facing faces is (either side of a crease; never for a free line).
 bool OnFaceSide(const VisibleEdge& edge, const Segment& line, const Segment& other);

@@ -11,6 +11,7 @@
 #include "core/base/stopwatch.h"
 #include "core/features/frame_segments.h"
 #include "core/tracking/detection_bands.h"
+#include "core/tracking/face_border.h"
 #include "core/tracking/m3_search.h"
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
@@ -972,6 +973,29 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   fig.spread = chosen.spread;
   fig.image_position_sigma_m = filter_.PositionSigma(image_cov);
   fig.image_rotation_sigma_deg = filter_.RotationSigmaDeg(image_cov);
+  // Solution separation: does the pose rest on matches that are a choice
+  // between two parallel lines? Fitted again without them, it must stay put.
+  if (icfg.enabled && icfg.max_twin_shift_m > 0 && verdict.status == TrackStatus::kOk) {
+    std::vector<int> segment_of;
+    for (const M4Match& m : chosen.matches) segment_of.push_back(m.segment_index);
+    const std::vector<char> twin = HasParallelTwin(evidence.segments, segment_of, cfg.face_border);
+    std::vector<LineMatch> free;
+    for (size_t i = 0; i < chosen.matches.size(); ++i) {
+      if (twin[i]) ++fig.twin_matches;
+      else free.push_back(chosen.matches[i].match);
+    }
+    if (fig.twin_matches > 0 && static_cast<int>(free.size()) >= icfg.min_twin_free_matches) {
+      LinePoseOptions o = m4.m2;
+      o.compute_covariance = false;
+      o.prior.reset();
+      const LinePoseSummary without = EstimateLinePose(free, camera_, chosen.cam_from_world, o);
+      if (without.cam_from_world.IsFinite()) {
+        const Rigid3 pose = without.cam_from_world.Inverse();
+        fig.twin_shift_m = PositionDistance(pose, estimate);
+        fig.twin_shift_deg = RotationDistanceDeg(pose, estimate);
+      }
+    }
+  }
   const bool is_consistent = consistent(nu);
   // A poor fit (high error, few of the visible edges) does not move the
   // track: it could be the prediction's pull on an image of elsewhere.
@@ -1023,6 +1047,13 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (fuse && fig.image_position_sigma_m > icfg.max_image_position_sigma_m) {
       AddReason(&reasons, Format("uncertain: the image alone fixes the position to %.3f m (OK needs <= %.3f m)",
                                  fig.image_position_sigma_m, icfg.max_image_position_sigma_m));
+    }
+    if (fig.twin_shift_m > icfg.max_twin_shift_m || fig.twin_shift_deg > icfg.max_twin_shift_deg) {
+      AddReason(&reasons, Format("the pose rests on %.0f matches a parallel line beside could stand for: without "
+                                 "them it moves %.3f m, %.2f deg",
+                                 fig.twin_matches, fig.twin_shift_m, fig.twin_shift_deg) +
+                              Format(" (OK needs <= %.3f m, %.2f deg)", icfg.max_twin_shift_m,
+                                     icfg.max_twin_shift_deg));
     }
     if (chosen.coverage < icfg.min_coverage_ok) {
       AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,

@@ -72,6 +72,11 @@ struct IntegrityFigures {
   double rival_angle_deg = kNaN;
   bool rival_excluded = false;
   int rivals_checked = 0;
+  // Matches that are a choice between two parallel lines (HasParallelTwin),
+  // and how far the pose fitted without them lies from the estimate (NaN:
+  // not checked).
+  int twin_matches = 0;
+  double twin_shift_m = kNaN, twin_shift_deg = kNaN;
   // Odometry calibration (true / odometry motion).
   double odometry_scale = kNaN, odometry_rotation_scale = kNaN;
   bool fused = false;               // the estimate was accepted into the track
@@ -95,7 +100,7 @@ struct StepResult {
   int visible_edges = 0;            // model edges visible at the final pose
   int m3_candidates = 0, m3_triplets = 0, m3_solutions = 0;
   int accumulator_peak = 0;         // votes of the winning cell (0: M3 did not run)
-  // "init", "prediction", "m3", "prediction+m3", "m3+prediction", "global"
+  // "init", "prediction", "m3", "prediction+m3", "m3+prediction", "global", "odometry"
   std::string path;
   int m4_rounds = 0;
   StageTimes times;

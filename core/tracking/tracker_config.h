@@ -117,6 +117,15 @@ struct IntegrityOptions {
   // The model's symmetries (core/scene/structure_symmetry.h) applied to the
   // estimate are rivals too, checked while the prediction does not exclude
   // them (their innovation under the gate).
+  // Solution separation over the matches that are a choice between two
+  // parallel lines (a stripe's sides, a border and its paint:
+  // HasParallelTwin): the pose fitted without them must lie within
+  // max_twin_shift_m and max_twin_shift_deg of the estimate for OK, else the
+  // pose rests on those choices. Checked when at least min_twin_free_matches
+  // matches are left (0 m: never).
+  double max_twin_shift_m = 0.025;
+  double max_twin_shift_deg = 0.5;
+  int min_twin_free_matches = 6;
   // Share of the visible edges matched, and of the image cells they reach.
   double min_coverage_ok = 0.3;
   double min_spread_ok = 0.25;

@@ -231,5 +231,39 @@ TEST(FaceBorder, ABandWhoseOtherSideIsAnotherEdgesIsAThinFace) {
   EXPECT_EQ(m[1].segment_index, 1);
 }
 
+// A matched line is a choice between two when an unmatched line runs
+// parallel, overlapping and close beside it; a line matched too, one far
+// away, one crossing or one that runs elsewhere along the same direction is
+// no twin.
+TEST(FaceBorder, AMatchedLineWithAParallelLineCloseBesideItHasATwin) {
+  const std::vector<Segment> s = {
+      Seg({100, 200}, {300, 200}),  // 0 matched: a stripe's side 4 px away
+      Seg({120, 204}, {280, 204}),  // 1
+      Seg({100, 300}, {300, 300}),  // 2 matched: the nearest parallel 20 px away
+      Seg({100, 320}, {300, 320}),  // 3
+      Seg({400, 100}, {400, 300}),  // 4 matched: the other line beside it is matched too
+      Seg({406, 100}, {406, 300}),  // 5 matched
+      Seg({500, 100}, {700, 100}),  // 6 matched: crossed, and followed along its line
+      Seg({600, 50}, {603, 150}),   // 7
+      Seg({720, 103}, {900, 103}),  // 8
+      Seg({100, 400}, {300, 400}),  // 9 matched: a line 3 px away at 8 deg
+      Seg({100, 403}, {300, 431}),  // 10
+  };
+  const std::vector<int> matched = {0, 2, 4, 5, 6, 9};
+  const std::vector<char> twin = HasParallelTwin(s, matched, FaceBorderOptions{});
+  ASSERT_EQ(twin.size(), matched.size());
+  EXPECT_TRUE(twin[0]);   // segment 0
+  EXPECT_FALSE(twin[1]);  // 2
+  EXPECT_FALSE(twin[2]);  // 4
+  EXPECT_FALSE(twin[3]);  // 5
+  EXPECT_FALSE(twin[4]);  // 6
+  EXPECT_FALSE(twin[5]);  // 9
+  // The limits are the options' (gap 1.5-12 px).
+  FaceBorderOptions narrow;
+  narrow.max_gap_px = 3;
+  EXPECT_FALSE(HasParallelTwin(s, {0}, narrow)[0]);
+  EXPECT_TRUE(HasParallelTwin(s, {2}, FaceBorderOptions{.max_gap_px = 25})[0]);
+}
+
 }  // namespace
 }  // namespace ulysse

@@ -2,6 +2,7 @@
 // matches the faces' borders, not the paint (issue 10, section 1).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "core/tracking/m3_matching.h"
@@ -19,11 +20,10 @@ struct MatchCount {
 };
 
 // Each frame tracked from its true pose moved by a few centimetres (a
-// prediction's error), so that the paint lies as near as the borders.
-MatchCount TrackFromNearby(const SimulatedRun& run, const TrackerConfig& config) {
-  const SiteModel& model = run.sequence().model;
-  const Camera& camera = run.sequence().camera;
-  MatchCount count;
+// prediction's error), so that the paint lies as near as the borders: four
+// starts a frame, each step handed to visit(frame index, start, result).
+template <typename Visit>
+void StepFromNearbyStarts(const SimulatedRun& run, const TrackerConfig& config, Visit visit) {
   for (size_t i = 0; i < run.size(); ++i) {
     for (int k = 0; k < 4; ++k) {
       const double a = 1.5707963 * k + 0.4;
@@ -31,20 +31,28 @@ MatchCount TrackFromNearby(const SimulatedRun& run, const TrackerConfig& config)
                          Vector3(0.04 * std::cos(a), 0.01 * (k - 1.5), 0.04 * std::sin(a)));
       auto localizer = run.MakeLocalizer(config);
       localizer->Reset(run.Truth(i) * shift);
-      const StepResult r = localizer->Step(run.Image(i), Odometry::None(), run.sequence().frames[i].timestamp);
-      count.error_m += PositionDistance(r.world_from_cam, run.Truth(i));
-      const Rigid3 cam_from_world = run.Truth(i).Inverse();
-      for (const MatchedEdge& m : r.matched) {
-        const ModelEdge& e = model.edges[m.edge_id];
-        const Vector3 p = cam_from_world * model.vertices[e.v1], q = cam_from_world * model.vertices[e.v2];
-        if (p.z() <= 0.05 || q.z() <= 0.05) continue;
-        const Vector2 pa = camera.ProjectIdeal(p), pb = camera.ProjectIdeal(q);
-        const double d = 0.5 * (PointLineDistance(m.segment.p1, pa, pb) + PointLineDistance(m.segment.p2, pa, pb));
-        ++count.matched;
-        if (d > 2.5) ++count.off_border;
-      }
+      visit(i, k, localizer->Step(run.Image(i), Odometry::None(), run.sequence().frames[i].timestamp));
     }
   }
+}
+
+MatchCount TrackFromNearby(const SimulatedRun& run, const TrackerConfig& config) {
+  const SiteModel& model = run.sequence().model;
+  const Camera& camera = run.sequence().camera;
+  MatchCount count;
+  StepFromNearbyStarts(run, config, [&](size_t i, int, const StepResult& r) {
+    count.error_m += PositionDistance(r.world_from_cam, run.Truth(i));
+    const Rigid3 cam_from_world = run.Truth(i).Inverse();
+    for (const MatchedEdge& m : r.matched) {
+      const ModelEdge& e = model.edges[m.edge_id];
+      const Vector3 p = cam_from_world * model.vertices[e.v1], q = cam_from_world * model.vertices[e.v2];
+      if (p.z() <= 0.05 || q.z() <= 0.05) continue;
+      const Vector2 pa = camera.ProjectIdeal(p), pb = camera.ProjectIdeal(q);
+      const double d = 0.5 * (PointLineDistance(m.segment.p1, pa, pb) + PointLineDistance(m.segment.p2, pa, pb));
+      ++count.matched;
+      if (d > 2.5) ++count.off_border;
+    }
+  });
   return count;
 }
 
@@ -73,6 +81,59 @@ TEST(FaceBorderOnSites, StripesInsideTheFacesAreNotMatchedForTheirBorders) {
   EXPECT_LT(judged.off_border * 4, plain.off_border * 3);
   EXPECT_LT(judged.error_m, plain.error_m);
   EXPECT_GT(judged.matched * 10, plain.matched * 9);
+}
+
+// A pose fitted partly to lines that a parallel line beside could stand for
+// (a border and its paint) is OK only if it stays put without them: frames
+// whose pose moves more than the bound are not OK, and fewer wrong poses are
+// reported OK than without the check.
+TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
+  sim::RunOptions options;
+  options.frames = 10;
+  options.step_m = 0.4;
+  options.seed = 47;  // 24 OK poses of 40 starts, 5 of them wrong without the check
+  options.stripes.inset_m = 0.03;
+  const SimulatedRun run("airlock", options);
+  struct Count {
+    int ok = 0, wrong_ok = 0, checked = 0, refused = 0;
+  };
+  auto track = [&](const TrackerConfig& config) {
+    Count c;
+    StepFromNearbyStarts(run, config, [&](size_t i, int k, const StepResult& r) {
+      const IntegrityFigures& f = r.integrity;
+      SCOPED_TRACE("frame " + std::to_string(i + 1) + " start " + std::to_string(k) + ": " + r.reason);
+      if (std::isfinite(f.twin_shift_m)) {
+        ++c.checked;
+        EXPECT_GT(f.twin_matches, 0);
+        const bool moved = f.twin_shift_m > config.integrity.max_twin_shift_m ||
+                           f.twin_shift_deg > config.integrity.max_twin_shift_deg;
+        if (moved) {
+          ++c.refused;
+          EXPECT_NE(r.status, TrackStatus::kOk);
+          EXPECT_NE(r.reason.find("parallel line beside"), std::string::npos);
+        }
+      }
+      if (r.status == TrackStatus::kOk) {
+        ++c.ok;
+        if (!run.Right(r.world_from_cam, i)) ++c.wrong_ok;
+      }
+    });
+    return c;
+  };
+  TrackerConfig config;
+  const Count with = track(config);
+  config.integrity.max_twin_shift_m = 0;
+  const Count without = track(config);
+  SCOPED_TRACE("with the check: " + std::to_string(with.wrong_ok) + " wrong of " + std::to_string(with.ok) +
+               " OK, " + std::to_string(with.refused) + " of " + std::to_string(with.checked) +
+               " checked refused; without: " + std::to_string(without.wrong_ok) + " wrong of " +
+               std::to_string(without.ok) + " OK");
+  EXPECT_EQ(without.checked, 0);
+  EXPECT_GE(with.checked, 5);
+  EXPECT_GT(with.refused, 0);
+  EXPECT_GT(without.wrong_ok, 0);
+  EXPECT_LT(with.wrong_ok, without.wrong_ok);
+  EXPECT_GT(with.ok * 2, without.ok) << "the check refused most poses";
 }
 
 }  // namespace
