@@ -125,6 +125,7 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
         EXPECT_NE(r.reason.find("on the odometry alone"), std::string::npos);
         EXPECT_TRUE(r.matched.empty());
         EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
+        EXPECT_GT(r.visible_edges, 0) << "the failed M4 reports what the belief put in view";
         EXPECT_GT(r.integrity.position_sigma_m, 0);
         EXPECT_FALSE(r.relocalization.has_value());
       }
