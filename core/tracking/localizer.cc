@@ -862,7 +862,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                              (state_.previous_fused || state_.coasted_frames > 0);
     const bool view_agrees = at_prediction && at_prediction->first < co.max_visible_edges &&
                              at_prediction->second >= co.min_matched_fraction * at_prediction->first;
-    if (!init && from_odometry && !chosen.valid && belief_held && view_agrees &&
+    // No fix: M4 found no pose, or one of a few matches fitted too poorly to be tracked.
+    const bool no_fix = !chosen.valid || (static_cast<int>(chosen.matches.size()) < cfg.status.min_matches_ok &&
+                                          chosen.summary.mean_error_px > cfg.status.max_error_tracked_px);
+    if (!init && from_odometry && no_fix && belief_held && view_agrees &&
         state_.coasted_frames < co.max_frames && filter_.PositionSigma() <= co.max_position_sigma_m) {
       ++state_.coasted_frames;
       state_.status = TrackStatus::kDegraded;

@@ -194,7 +194,9 @@ struct RelocalizationOptions {
 };
 
 // Dead reckoning through a view that holds too few of the model's edges to
-// fix the pose (a blank wall, a box in front of the camera, the model's end):
+// fix the pose (a blank wall, a box in front of the camera, the model's end;
+// M4 under status.min_matches_tracked, or a few matches fitted over
+// status.max_error_tracked_px):
 // while what little the belief puts in view agrees with the image, the frame
 // is DEGRADED at the belief moved by the odometry instead of LOST, and no
 // global search starts. An image that shows what the belief does not (many

@@ -140,6 +140,33 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
       EXPECT_GE(lost, 1);
     }
   }
+
+  // A fit of a few edges too poor to be tracked says as little as no fit:
+  // frame 47 again, from the track's state before it, with a config under
+  // which its 3 matches make a pose (3 tracked) but an error bound no fit meets.
+  auto localizer = run.MakeLocalizer();
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  const size_t few = 46;  // frame 47
+  for (size_t i = 0; i < few; ++i) localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  for (const bool coast : {true, false}) {
+    SCOPED_TRACE(coast ? "poor fit, dead reckoning on" : "poor fit, dead reckoning off");
+    TrackerConfig strict;
+    strict.status.min_matches_tracked = 3;
+    strict.status.max_error_tracked_px = 1e-4;
+    if (!coast) strict.coast.max_frames = 0;
+    auto poor = run.MakeLocalizer(strict);
+    poor->Restore(localizer->state());
+    const StepResult r = poor->Step(run.Image(few), run.OdometryOf(few), run.sequence().frames[few].timestamp);
+    SCOPED_TRACE(Describe(r, few));
+    if (coast) {
+      EXPECT_EQ(r.status, TrackStatus::kDegraded);
+      EXPECT_EQ(r.path, "odometry");
+      EXPECT_NE(r.reason.find("px > "), std::string::npos) << "the poor fit's error is the reason";
+      EXPECT_TRUE(run.Right(r.world_from_cam, few));
+    } else {
+      EXPECT_EQ(r.status, TrackStatus::kLost);
+    }
+  }
 }
 
 // Frames refused only as too noisy while they match most of the visible
