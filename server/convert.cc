@@ -307,6 +307,8 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   g->set_twin_matches(f.twin_matches);
   if (std::isfinite(f.twin_shift_m)) g->set_twin_shift_m(f.twin_shift_m);
   if (std::isfinite(f.twin_shift_deg)) g->set_twin_shift_deg(f.twin_shift_deg);
+  if (std::isfinite(f.leave_out_shift_m)) g->set_leave_out_shift_m(f.leave_out_shift_m);
+  if (std::isfinite(f.leave_out_shift_deg)) g->set_leave_out_shift_deg(f.leave_out_shift_deg);
   out->clear_last_trusted_world_from_cam();
   if (r.has_last_trusted) {
     FromRigid3(r.last_trusted_world_from_cam, out->mutable_last_trusted_world_from_cam());
@@ -328,6 +330,8 @@ IntegrityFigures ToIntegrityFigures(const v1::Integrity& g) {
   f.twin_matches = g.twin_matches();
   if (g.has_twin_shift_m()) f.twin_shift_m = g.twin_shift_m();
   if (g.has_twin_shift_deg()) f.twin_shift_deg = g.twin_shift_deg();
+  if (g.has_leave_out_shift_m()) f.leave_out_shift_m = g.leave_out_shift_m();
+  if (g.has_leave_out_shift_deg()) f.leave_out_shift_deg = g.leave_out_shift_deg();
   if (g.has_innovation_sigma()) f.innovation_sigma = g.innovation_sigma();
   if (g.has_innovation_gate()) f.innovation_gate = g.innovation_gate();
   if (g.has_position_sigma_m()) f.position_sigma_m = g.position_sigma_m();

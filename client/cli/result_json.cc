@@ -41,7 +41,9 @@ nlohmann::json IntegrityJson(const StepResult& r) {
                       {"confirming", f.confirming},
                       {"twin_matches", f.twin_matches},
                       {"twin_shift_m", Number(f.twin_shift_m)},
-                      {"twin_shift_deg", Number(f.twin_shift_deg)}};
+                      {"twin_shift_deg", Number(f.twin_shift_deg)},
+                      {"leave_out_shift_m", Number(f.leave_out_shift_m)},
+                      {"leave_out_shift_deg", Number(f.leave_out_shift_deg)}};
   if (r.has_last_trusted) {
     j["last_trusted"] = {{"world_from_cam", TumJson(r.last_trusted_world_from_cam)},
                          {"age_frames", r.last_trusted_age_frames},

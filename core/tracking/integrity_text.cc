@@ -27,6 +27,7 @@ std::string IntegrityText(const IntegrityFigures& f) {
   if (std::isfinite(f.coverage)) Append(&out, "cover %.0f%%", 100 * f.coverage);
   if (std::isfinite(f.spread)) Append(&out, "spread %.0f%%", 100 * f.spread);
   if (std::isfinite(f.twin_shift_m)) Append(&out, "twins %.0f mm", 1000 * f.twin_shift_m);
+  if (std::isfinite(f.leave_out_shift_m)) Append(&out, "leave-out %.0f mm", 1000 * f.leave_out_shift_m);
   if (std::isfinite(f.position_sigma_m)) {
     Append(&out, "sd %.0f mm %.2f deg", 1000 * f.position_sigma_m, f.rotation_sigma_deg);
   }

@@ -999,6 +999,38 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       }
     }
   }
+  // ...and on a single long line: the pose fitted without each of the
+  // longest matches in turn must stay put too (a line matched to the
+  // neighbouring edge after a drift has no parallel twin).
+  if (icfg.enabled && icfg.leave_out_longest > 0 && icfg.max_twin_shift_m > 0 &&
+      verdict.status == TrackStatus::kOk &&
+      static_cast<int>(chosen.matches.size()) > icfg.min_twin_free_matches) {
+    std::vector<std::pair<double, size_t>> by_length;
+    for (size_t i = 0; i < chosen.matches.size(); ++i) {
+      const LineMatch& m = chosen.matches[i].match;
+      by_length.push_back({(m.s2 - m.s1).norm(), i});
+    }
+    const size_t k = std::min(by_length.size(), static_cast<size_t>(icfg.leave_out_longest));
+    std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    LinePoseOptions o = m4.m2;
+    o.compute_covariance = false;
+    o.prior.reset();
+    std::vector<LineMatch> rest;
+    for (size_t j = 0; j < k; ++j) {
+      rest.clear();
+      for (size_t i = 0; i < chosen.matches.size(); ++i) {
+        if (i != by_length[j].second) rest.push_back(chosen.matches[i].match);
+      }
+      const LinePoseSummary without = EstimateLinePose(rest, camera_, chosen.cam_from_world, o);
+      if (!without.cam_from_world.IsFinite()) continue;
+      const Rigid3 pose = without.cam_from_world.Inverse();
+      fig.leave_out_shift_m = std::max(std::isfinite(fig.leave_out_shift_m) ? fig.leave_out_shift_m : 0.0,
+                                       PositionDistance(pose, estimate));
+      fig.leave_out_shift_deg = std::max(std::isfinite(fig.leave_out_shift_deg) ? fig.leave_out_shift_deg : 0.0,
+                                         RotationDistanceDeg(pose, estimate));
+    }
+  }
   const bool is_consistent = consistent(nu);
   // A poor fit (high error, few of the visible edges) does not move the
   // track: it could be the prediction's pull on an image of elsewhere.
@@ -1051,13 +1083,18 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       AddReason(&reasons, Format("uncertain: the image alone fixes the position to %.3f m (OK needs <= %.3f m)",
                                  fig.image_position_sigma_m, icfg.max_image_position_sigma_m));
     }
-    if (fig.twin_shift_m > icfg.max_twin_shift_m || fig.twin_shift_deg > icfg.max_twin_shift_deg) {
-      AddReason(&reasons, Format("the pose rests on %.0f matches a parallel line beside could stand for: without "
-                                 "them it moves %.3f m, %.2f deg",
-                                 fig.twin_matches, fig.twin_shift_m, fig.twin_shift_deg) +
+    // Solution separation: the pose fitted without some matches moved too far.
+    auto separation = [&](const std::string& what, double shift_m, double shift_deg) {
+      if (!(shift_m > icfg.max_twin_shift_m || shift_deg > icfg.max_twin_shift_deg)) return;
+      AddReason(&reasons, what + Format(" it moves %.3f m, %.2f deg", shift_m, shift_deg) +
                               Format(" (OK needs <= %.3f m, %.2f deg)", icfg.max_twin_shift_m,
                                      icfg.max_twin_shift_deg));
-    }
+    };
+    separation(Format("the pose rests on %.0f matches a parallel line beside could stand for: without them",
+                      fig.twin_matches),
+               fig.twin_shift_m, fig.twin_shift_deg);
+    separation(Format("the pose rests on one of its %.0f longest lines: without it", icfg.leave_out_longest),
+               fig.leave_out_shift_m, fig.leave_out_shift_deg);
     if (chosen.coverage < icfg.min_coverage_ok) {
       AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,
                                  100 * icfg.min_coverage_ok));

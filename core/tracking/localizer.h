@@ -77,6 +77,9 @@ struct IntegrityFigures {
   // not checked).
   int twin_matches = 0;
   double twin_shift_m = kNaN, twin_shift_deg = kNaN;
+  // The farthest the pose fitted without one of the longest matches lies
+  // from the estimate (NaN: not checked).
+  double leave_out_shift_m = kNaN, leave_out_shift_deg = kNaN;
   // Odometry calibration (true / odometry motion).
   double odometry_scale = kNaN, odometry_rotation_scale = kNaN;
   bool fused = false;               // the estimate was accepted into the track

@@ -240,6 +240,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("integrity.max_twin_shift_m", ULYSSE_REF(double, integrity.max_twin_shift_m), 0, false));
     f.push_back(Dbl("integrity.max_twin_shift_deg", ULYSSE_REF(double, integrity.max_twin_shift_deg), 0, true));
     f.push_back(Int("integrity.min_twin_free_matches", ULYSSE_REF(int, integrity.min_twin_free_matches), 3));
+    f.push_back(Int("integrity.leave_out_longest", ULYSSE_REF(int, integrity.leave_out_longest), 0));
     f.push_back(Int("integrity.confirm_frames", ULYSSE_REF(int, integrity.confirm_frames), 0));
     f.push_back(Bool("integrity.odometry_prior", ULYSSE_REF(bool, integrity.odometry_prior)));
     f.push_back(Dbl("integrity.prior_pixel_sigma", ULYSSE_REF(double, integrity.prior_pixel_sigma), 0, true));

@@ -126,6 +126,10 @@ struct IntegrityOptions {
   double max_twin_shift_m = 0.025;
   double max_twin_shift_deg = 0.5;
   int min_twin_free_matches = 6;
+  // The same bound for the pose fitted without each of the leave_out_longest
+  // longest matches in turn (a long line matched to a neighbouring edge has
+  // no twin); checked with more than min_twin_free_matches matches (0: never).
+  int leave_out_longest = 3;
   // Share of the visible edges matched, and of the image cells they reach.
   double min_coverage_ok = 0.3;
   double min_spread_ok = 0.25;

@@ -91,11 +91,11 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
   sim::RunOptions options;
   options.frames = 10;
   options.step_m = 0.4;
-  options.seed = 47;  // 24 OK poses of 40 starts, 5 of them wrong without the check
+  options.seed = 47;  // 24 OK poses of 40 starts, 5 of them wrong without the checks
   options.stripes.inset_m = 0.03;
   const SimulatedRun run("airlock", options);
   struct Count {
-    int ok = 0, wrong_ok = 0, checked = 0, refused = 0;
+    int ok = 0, wrong_ok = 0, checked = 0, refused = 0, left_out = 0;
   };
   auto track = [&](const TrackerConfig& config) {
     Count c;
@@ -111,6 +111,15 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
           ++c.refused;
           EXPECT_NE(r.status, TrackStatus::kOk);
           EXPECT_NE(r.reason.find("parallel line beside"), std::string::npos);
+        }
+      }
+      // The same bound without each of the longest lines in turn.
+      if (std::isfinite(f.leave_out_shift_m)) {
+        ++c.left_out;
+        if (f.leave_out_shift_m > config.integrity.max_twin_shift_m ||
+            f.leave_out_shift_deg > config.integrity.max_twin_shift_deg) {
+          EXPECT_NE(r.status, TrackStatus::kOk);
+          EXPECT_NE(r.reason.find("longest lines"), std::string::npos);
         }
       }
       if (r.status == TrackStatus::kOk) {
@@ -129,6 +138,8 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
                " checked refused; without: " + std::to_string(without.wrong_ok) + " wrong of " +
                std::to_string(without.ok) + " OK");
   EXPECT_EQ(without.checked, 0);
+  EXPECT_EQ(without.left_out, 0);
+  EXPECT_GT(with.left_out, 10);
   EXPECT_GE(with.checked, 5);
   EXPECT_GT(with.refused, 0);
   EXPECT_GT(without.wrong_ok, 0);
