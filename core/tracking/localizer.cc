@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <numeric>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -444,8 +445,16 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   };
   // LOST: no pose. The result carries the last trusted pose, never an
   // extrapolation; the belief goes on by odometry (or stays) for the search.
-  auto set_lost = [&](const std::string& reason) {
+  // The frame's estimate does not join the track (LOST, dead reckoning).
+  auto leave_unfused = [&]() {
     state_.previous_passed = false;
+    state_.previous_fused = false;
+    state_.last_motion = Rigid3();
+    state_.prediction_error_px = IntegrityFigures::kNaN;
+    ++state_.consecutive_unfused;
+  };
+  auto set_lost = [&](const std::string& reason) {
+    leave_unfused();
     result.status = TrackStatus::kLost;
     result.reason = reason;
     result.world_from_cam = state_.has_trusted ? state_.last_trusted : state_.world_from_cam;
@@ -455,11 +464,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.status = TrackStatus::kLost;
     ++state_.consecutive_lost;
     state_.coasted_frames = 0;
-    ++state_.consecutive_unfused;
     ++state_.unfused_doubtful;
-    state_.previous_fused = false;
-    state_.last_motion = Rigid3();
-    state_.prediction_error_px = IntegrityFigures::kNaN;
   };
   auto lost = [&](const std::string& reason) {
     set_lost(reason);
@@ -869,11 +874,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
         state_.coasted_frames < co.max_frames && filter_.PositionSigma() <= co.max_position_sigma_m) {
       ++state_.coasted_frames;
       state_.status = TrackStatus::kDegraded;
-      state_.previous_passed = false;
-      state_.previous_fused = false;
-      state_.last_motion = Rigid3();
-      state_.prediction_error_px = IntegrityFigures::kNaN;
-      ++state_.consecutive_unfused;
+      leave_unfused();
       result.status = TrackStatus::kDegraded;
       result.path = "odometry";
       result.world_from_cam = predicted;
@@ -976,8 +977,19 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   fig.spread = chosen.spread;
   fig.image_position_sigma_m = filter_.PositionSigma(image_cov);
   fig.image_rotation_sigma_deg = filter_.RotationSigmaDeg(image_cov);
-  // Solution separation: does the pose rest on matches that are a choice
-  // between two parallel lines? Fitted again without them, it must stay put.
+  // Solution separation: the estimate fitted again (M2, no prior) on a subset
+  // of its matches; how far that pose lies from it (nullopt: no pose).
+  auto refit_shift = [&](const std::vector<LineMatch>& subset) -> std::optional<std::pair<double, double>> {
+    LinePoseOptions o = m4.m2;
+    o.compute_covariance = false;
+    o.prior.reset();
+    const LinePoseSummary without = EstimateLinePose(subset, camera_, chosen.cam_from_world, o);
+    if (!without.cam_from_world.IsFinite()) return std::nullopt;
+    const Rigid3 pose = without.cam_from_world.Inverse();
+    return std::pair{PositionDistance(pose, estimate), RotationDistanceDeg(pose, estimate)};
+  };
+  // Does the pose rest on matches that are a choice between two parallel
+  // lines? Fitted again without them, it must stay put.
   if (icfg.enabled && icfg.max_twin_shift_m > 0 && verdict.status == TrackStatus::kOk) {
     std::vector<int> segment_of;
     for (const M4Match& m : chosen.matches) segment_of.push_back(m.segment_index);
@@ -988,15 +1000,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       else free.push_back(chosen.matches[i].match);
     }
     if (fig.twin_matches > 0 && static_cast<int>(free.size()) >= icfg.min_twin_free_matches) {
-      LinePoseOptions o = m4.m2;
-      o.compute_covariance = false;
-      o.prior.reset();
-      const LinePoseSummary without = EstimateLinePose(free, camera_, chosen.cam_from_world, o);
-      if (without.cam_from_world.IsFinite()) {
-        const Rigid3 pose = without.cam_from_world.Inverse();
-        fig.twin_shift_m = PositionDistance(pose, estimate);
-        fig.twin_shift_deg = RotationDistanceDeg(pose, estimate);
-      }
+      if (const auto shift = refit_shift(free)) std::tie(fig.twin_shift_m, fig.twin_shift_deg) = *shift;
     }
   }
   // ...and on a single long line: the pose fitted without each of the
@@ -1013,22 +1017,20 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const size_t k = std::min(by_length.size(), static_cast<size_t>(icfg.leave_out_longest));
     std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
-    LinePoseOptions o = m4.m2;
-    o.compute_covariance = false;
-    o.prior.reset();
     std::vector<LineMatch> rest;
     for (size_t j = 0; j < k; ++j) {
       rest.clear();
       for (size_t i = 0; i < chosen.matches.size(); ++i) {
         if (i != by_length[j].second) rest.push_back(chosen.matches[i].match);
       }
-      const LinePoseSummary without = EstimateLinePose(rest, camera_, chosen.cam_from_world, o);
-      if (!without.cam_from_world.IsFinite()) continue;
-      const Rigid3 pose = without.cam_from_world.Inverse();
-      fig.leave_out_shift_m = std::max(std::isfinite(fig.leave_out_shift_m) ? fig.leave_out_shift_m : 0.0,
-                                       PositionDistance(pose, estimate));
-      fig.leave_out_shift_deg = std::max(std::isfinite(fig.leave_out_shift_deg) ? fig.leave_out_shift_deg : 0.0,
-                                         RotationDistanceDeg(pose, estimate));
+      const auto shift = refit_shift(rest);
+      if (!shift) continue;
+      // The farthest of them (NaN until one is fitted).
+      fig.leave_out_shift_m = std::isfinite(fig.leave_out_shift_m) ? std::max(fig.leave_out_shift_m, shift->first)
+                                                                    : shift->first;
+      fig.leave_out_shift_deg = std::isfinite(fig.leave_out_shift_deg)
+                                    ? std::max(fig.leave_out_shift_deg, shift->second)
+                                    : shift->second;
     }
   }
   const bool is_consistent = consistent(nu);
