@@ -1115,6 +1115,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       state_.unverified_remaining == 0) {
     AddReason(&reasons, "confirming: the previous frame was not OK");
   }
+  // A given pose counts as the first of the two only when the image agrees
+  // with it within its stated uncertainty: otherwise one of the two is wrong.
+  if (icfg.enabled && passes && init) {
+    const double moved_m = PositionDistance(estimate, predicted);
+    const double moved_deg = RotationDistanceDeg(estimate, predicted);
+    if (moved_m > icfg.reset_position_sigma_m || moved_deg > icfg.reset_rotation_sigma_deg) {
+      AddReason(&reasons, Format("confirming: the image moves the given pose %.3f m, %.2f deg (more than its sigma "
+                                 "%.3f m, %.1f deg)",
+                                 moved_m, moved_deg, icfg.reset_position_sigma_m, icfg.reset_rotation_sigma_deg));
+    }
+  }
   state_.previous_passed = passes;
   if (fuse && state_.confirm_remaining > 0) {
     --state_.confirm_remaining;

@@ -59,6 +59,34 @@ TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
   EXPECT_LE(not_ok_after_jump, 3);
 }
 
+// A given first pose counts as one of the two passing frames OK needs only
+// when the first image agrees with it within its sigma (reset_*_sigma):
+// given 8 cm off, the first frame is right but not OK, the second is OK.
+TEST(IntegrityGate, AGivenPoseTheImageMovesFarIsConfirmedBeforeOk) {
+  sim::RunOptions options;
+  options.frames = 3;
+  options.seed = 13;
+  const SimulatedRun run("airlock", options);
+  const Rigid3 truth = run.sequence().initial_world_from_cam.value();
+  const TrackerConfig config;
+  for (const double offset_m : {0.01, 0.08}) {
+    SCOPED_TRACE("given pose " + std::to_string(offset_m) + " m off");
+    auto localizer = run.MakeLocalizer(config);
+    localizer->Reset(Rigid3(truth.rotation, truth.translation + Vector3(offset_m, 0, 0)));
+    const StepResult first = localizer->Step(run.Image(0), run.OdometryOf(0), run.sequence().frames[0].timestamp);
+    SCOPED_TRACE(Describe(first, 0));
+    ASSERT_NE(first.status, TrackStatus::kLost);
+    EXPECT_TRUE(run.Right(first.world_from_cam, 0)) << "M4 did not pull the pose back to the image's";
+    const bool far = offset_m > config.integrity.reset_position_sigma_m;
+    EXPECT_EQ(first.status, far ? TrackStatus::kDegraded : TrackStatus::kOk);
+    EXPECT_EQ(first.reason.find("confirming: the image moves the given pose") != std::string::npos, far);
+    const StepResult second = localizer->Step(run.Image(1), run.OdometryOf(1), run.sequence().frames[1].timestamp);
+    SCOPED_TRACE(Describe(second, 1));
+    EXPECT_EQ(second.status, TrackStatus::kOk);
+    EXPECT_TRUE(run.Right(second.world_from_cam, 1));
+  }
+}
+
 // While LOST the result is the last trusted pose with its age, never an
 // extrapolation; the track comes back when the images do.
 TEST(IntegrityGate, LostReportsTheLastTrustedPoseAndItsAge) {
