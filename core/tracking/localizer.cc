@@ -638,6 +638,19 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     std::sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
       return a.first.log_evidence > b.first.log_evidence;
     });
+    // Candidates M4 pulled onto the same pose are one: two copies would
+    // never tell themselves apart.
+    for (size_t i = 1; i < kept.size();) {
+      const bool same = std::any_of(kept.begin(), kept.begin() + i, [&](const auto& better) {
+        return !Distinct(better.first.world_from_cam, kept[i].first.world_from_cam, icfg.rival_min_distance_m,
+                         icfg.rival_min_angle_deg);
+      });
+      if (same) {
+        kept.erase(kept.begin() + i);
+      } else {
+        ++i;
+      }
+    }
     result.times.relocalize_ms += MsSince(t);
     const bool mature = !kept.empty() && kept[0].first.frames >= kCandidateMinFrames && kept[0].first.misses == 0;
     const bool alone = mature && kept.size() == 1;

@@ -396,6 +396,43 @@ TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
   EXPECT_GE(ok_right, 10);  // of 20 (12 on seed 16; the first two are confirming)
 }
 
+// Two candidates of an ambiguous answer that M4 pulls onto the same pose
+// are one: it is adopted once it has been checked over the frames, instead
+// of two copies that never tell themselves apart.
+TEST(GlobalLocalization, CandidatesThatConvergeOnOnePoseAreOne) {
+  sim::RunOptions options;
+  options.frames = 8;
+  options.seed = 17;
+  const SimulatedRun run("airlock", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->ResetGlobal();
+  const Rigid3 truth = run.sequence().initial_world_from_cam.value();
+  RelocalizeResult ambiguous;
+  ambiguous.status = RelocalizeStatus::kAmbiguous;
+  for (const double side_m : {-0.1, 0.1}) {
+    PoseHypothesis h;
+    h.world_from_cam = Rigid3(truth.rotation, truth.translation + Vector3(side_m, 0, 0));
+    h.score = 1;
+    ambiguous.hypotheses.push_back(h);
+  }
+  localizer->AcceptRelocalization(ambiguous, localizer->state().steps);
+  ASSERT_EQ(localizer->state().candidates.size(), 2u);
+  int adopted_at = -1;
+  for (size_t i = 0; i < run.size() && adopted_at < 0; ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    EXPECT_LE(localizer->state().candidates.size(), 1u) << "the two copies were kept apart";
+    if (r.path == "global") {
+      adopted_at = static_cast<int>(i);
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+      EXPECT_NE(r.status, TrackStatus::kOk);  // confirmed over the next frames first
+    } else {
+      EXPECT_EQ(r.status, TrackStatus::kLost);
+    }
+  }
+  EXPECT_EQ(adopted_at, 2) << "adopted after the 3 frames a candidate is checked over";
+}
+
 // A global localization that failed only as too imprecise (a unique pose,
 // its sigma over the OK bounds: a hall's far edges) is a candidate the
 // tracker checks over the next frames; a plain failure is not.
