@@ -12,10 +12,10 @@
 #include "core/base/stopwatch.h"
 #include "core/features/frame_segments.h"
 #include "core/tracking/detection_bands.h"
-#include "core/tracking/face_border.h"
 #include "core/tracking/m3_search.h"
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
+#include "core/tracking/solution_separation.h"
 
 namespace ulysse {
 
@@ -990,62 +990,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   fig.spread = chosen.spread;
   fig.image_position_sigma_m = filter_.PositionSigma(image_cov);
   fig.image_rotation_sigma_deg = filter_.RotationSigmaDeg(image_cov);
-  // Solution separation: the estimate fitted again (M2, no prior) on a subset
-  // of its matches; how far that pose lies from it (nullopt: no pose).
-  auto refit_shift = [&](const std::vector<LineMatch>& subset) -> std::optional<std::pair<double, double>> {
-    LinePoseOptions o = m4.m2;
-    o.compute_covariance = false;
-    o.prior.reset();
-    const LinePoseSummary without = EstimateLinePose(subset, camera_, chosen.cam_from_world, o);
-    if (!without.cam_from_world.IsFinite()) return std::nullopt;
-    const Rigid3 pose = without.cam_from_world.Inverse();
-    return std::pair{PositionDistance(pose, estimate), RotationDistanceDeg(pose, estimate)};
-  };
-  // Does the pose rest on matches that are a choice between two parallel
-  // lines? Fitted again without them, it must stay put.
-  if (icfg.enabled && icfg.max_twin_shift_m > 0 && verdict.status == TrackStatus::kOk) {
-    std::vector<int> segment_of;
-    for (const M4Match& m : chosen.matches) segment_of.push_back(m.segment_index);
-    const std::vector<char> twin = HasParallelTwin(evidence.segments, segment_of, cfg.face_border);
-    std::vector<LineMatch> free;
-    for (size_t i = 0; i < chosen.matches.size(); ++i) {
-      if (twin[i]) ++fig.twin_matches;
-      else free.push_back(chosen.matches[i].match);
-    }
-    if (fig.twin_matches > 0 && static_cast<int>(free.size()) >= icfg.min_twin_free_matches) {
-      if (const auto shift = refit_shift(free)) std::tie(fig.twin_shift_m, fig.twin_shift_deg) = *shift;
-    }
+  // Solution separation: the pose fitted again without its doubtful matches
+  // must stay put (core/tracking/solution_separation.h).
+  SolutionSeparation sep;
+  if (verdict.status == TrackStatus::kOk) {
+    sep = MeasureSolutionSeparation(chosen, evidence.segments, camera_, m4.m2, icfg, cfg.face_border);
   }
-  // ...and on a single long line: the pose fitted without each of the
-  // longest matches in turn must stay put too (a line matched to the
-  // neighbouring edge after a drift has no parallel twin).
-  if (icfg.enabled && icfg.leave_out_longest > 0 && icfg.max_twin_shift_m > 0 &&
-      verdict.status == TrackStatus::kOk &&
-      static_cast<int>(chosen.matches.size()) > icfg.min_twin_free_matches) {
-    std::vector<std::pair<double, size_t>> by_length;
-    for (size_t i = 0; i < chosen.matches.size(); ++i) {
-      const LineMatch& m = chosen.matches[i].match;
-      by_length.push_back({(m.s2 - m.s1).norm(), i});
-    }
-    const size_t k = std::min(by_length.size(), static_cast<size_t>(icfg.leave_out_longest));
-    std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
-                      [](const auto& a, const auto& b) { return a.first > b.first; });
-    std::vector<LineMatch> rest;
-    for (size_t j = 0; j < k; ++j) {
-      rest.clear();
-      for (size_t i = 0; i < chosen.matches.size(); ++i) {
-        if (i != by_length[j].second) rest.push_back(chosen.matches[i].match);
-      }
-      const auto shift = refit_shift(rest);
-      if (!shift) continue;
-      // The farthest of them (NaN until one is fitted).
-      fig.leave_out_shift_m = std::isfinite(fig.leave_out_shift_m) ? std::max(fig.leave_out_shift_m, shift->first)
-                                                                    : shift->first;
-      fig.leave_out_shift_deg = std::isfinite(fig.leave_out_shift_deg)
-                                    ? std::max(fig.leave_out_shift_deg, shift->second)
-                                    : shift->second;
-    }
-  }
+  fig.twin_matches = sep.twin_matches;
+  fig.twin_shift_m = sep.twin_shift_m;
+  fig.twin_shift_deg = sep.twin_shift_deg;
+  fig.leave_out_shift_m = sep.leave_out_shift_m;
+  fig.leave_out_shift_deg = sep.leave_out_shift_deg;
   const bool is_consistent = consistent(nu);
   // A poor fit (high error, few of the visible edges) does not move the
   // track: it could be the prediction's pull on an image of elsewhere.
@@ -1099,17 +1054,19 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                                  fig.image_position_sigma_m, icfg.max_image_position_sigma_m));
     }
     // Solution separation: the pose fitted without some matches moved too far.
-    auto separation = [&](const std::string& what, double shift_m, double shift_deg) {
-      if (!(shift_m > icfg.max_twin_shift_m || shift_deg > icfg.max_twin_shift_deg)) return;
+    auto separation = [&](bool exceeds, const std::string& what, double shift_m, double shift_deg) {
+      if (!exceeds) return;
       AddReason(&reasons, what + Format(" it moves %.3f m, %.2f deg", shift_m, shift_deg) +
                               Format(" (OK needs <= %.3f m, %.2f deg)", icfg.max_twin_shift_m,
                                      icfg.max_twin_shift_deg));
     };
-    separation(Format("the pose rests on %.0f matches a parallel line beside could stand for: without them",
-                      fig.twin_matches),
-               fig.twin_shift_m, fig.twin_shift_deg);
-    separation(Format("the pose rests on one of its %.0f longest lines: without it", icfg.leave_out_longest),
-               fig.leave_out_shift_m, fig.leave_out_shift_deg);
+    separation(sep.TwinsExceed(icfg),
+               Format("the pose rests on %.0f matches a parallel line beside could stand for: without them",
+                      sep.twin_matches),
+               sep.twin_shift_m, sep.twin_shift_deg);
+    separation(sep.LeaveOutExceeds(icfg),
+               Format("the pose rests on one of its %.0f longest lines: without it", icfg.leave_out_longest),
+               sep.leave_out_shift_m, sep.leave_out_shift_deg);
     if (chosen.coverage < icfg.min_coverage_ok) {
       AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,
                                  100 * icfg.min_coverage_ok));

@@ -1,0 +1,45 @@
+#pragma once
+// Solution separation: a pose is only as good as the matches it would keep
+// without its doubtful ones. M2 fits it again without the matches a parallel
+// line beside could stand for (a stripe's other side, a border's paint), and
+// without each of its longest matches in turn (a long line matched to the
+// neighbouring edge has no twin, but the pose may rest on it); a pose that
+// moves more than the bound (integrity.max_twin_shift_m / _deg) is not OK.
+// The tracker's verdict (Localizer::Step) uses it on frames that would be OK.
+#include <limits>
+#include <vector>
+
+#include "core/geometry/camera.h"
+#include "core/estimators/line_pose.h"
+#include "core/features/segment.h"
+#include "core/tracking/m4_refine.h"
+#include "core/tracking/tracker_config.h"
+
+namespace ulysse {
+
+struct SolutionSeparation {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  int twin_matches = 0;  // matches with an unmatched parallel line close beside
+  double twin_shift_m = kNaN, twin_shift_deg = kNaN;  // the pose without them (NaN: not fitted)
+  double leave_out_shift_m = kNaN, leave_out_shift_deg = kNaN;  // the farthest without one longest match
+
+  // Whether either refit lies beyond the bound.
+  bool TwinsExceed(const IntegrityOptions& o) const {
+    return twin_shift_m > o.max_twin_shift_m || twin_shift_deg > o.max_twin_shift_deg;
+  }
+  bool LeaveOutExceeds(const IntegrityOptions& o) const {
+    return leave_out_shift_m > o.max_twin_shift_m || leave_out_shift_deg > o.max_twin_shift_deg;
+  }
+};
+
+// The separations of `fit` (a valid M4 outcome on `segments`). The twin refit
+// runs when some matches have a twin and at least integrity.min_twin_free_matches
+// others remain; the leave-one-out refits over integrity.leave_out_longest
+// matches when there are more than min_twin_free_matches. Nothing runs when
+// integrity is disabled or max_twin_shift_m is 0. `m2` is the M2 used for the
+// fit (its prior and covariance are dropped: the image alone must hold).
+SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::vector<Segment>& segments,
+                                             const Camera& camera, const LinePoseOptions& m2,
+                                             const IntegrityOptions& integrity, const FaceBorderOptions& face_border);
+
+}  // namespace ulysse
