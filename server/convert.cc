@@ -426,7 +426,9 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
     p->set_log_evidence(c.log_evidence);
     p->set_frames(c.frames);
     p->set_misses(c.misses);
+    p->set_leads(c.leads);
   }
+  out->set_candidates_complete(s.candidates_complete);
 }
 
 bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, std::string* error) {
@@ -517,8 +519,10 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
     pc.log_evidence = c.log_evidence();
     pc.frames = c.frames();
     pc.misses = c.misses();
+    pc.leads = c.leads();
     state.candidates.push_back(pc);
   }
+  state.candidates_complete = s.candidates_complete();
   *out = std::move(state);
   return true;
 }

@@ -261,6 +261,8 @@ int RunTrack(const TrackOptions& o) {
                        {"residual_px", m.residual_px}});
     }
     fj["matched_edges"] = edges;
+    // A global search on this frame, or the candidates being told apart.
+    if (r.relocalization) fj["relocalization"] = RelocalizeJson(*r.relocalization);
     if (te) {
       fj["t_err_m"] = *te;
       fj["r_err_deg"] = *re;

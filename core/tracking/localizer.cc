@@ -316,6 +316,11 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
     // excludes starts behind, so that a symmetric copy far from where the
     // odometry puts the robot needs clearly better images to be adopted.
     const double gate = filter_.InnovationGate(config_.integrity.innovation_gate_z);
+    // Complete: no hypothesis with the share is left out for their number.
+    const size_t sharing = static_cast<size_t>(
+        std::count_if(result.hypotheses.begin(), result.hypotheses.end(),
+                      [&](const PoseHypothesis& h) { return h.score >= kCandidateShare * best; }));
+    state_.candidates_complete = sharing <= kMaxCandidates;
     for (const PoseHypothesis& h : result.hypotheses) {
       if (h.score < kCandidateShare * best || state_.candidates.size() >= kMaxCandidates) break;
       const Rigid3 pose = BringToPresent(h.world_from_cam, at_step);
@@ -651,20 +656,38 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
         ++i;
       }
     }
+    // The frame's lead, among what is left: a copy merged into a candidate
+    // does not take it from that candidate.
+    double best_kept = 0;
+    for (const auto& [c, e] : kept) {
+      if (c.misses == 0) best_kept = std::max(best_kept, e.support_px);
+    }
+    for (auto& [c, e] : kept) {
+      if (c.misses == 0 && best_kept > 0 && e.support_px >= best_kept) ++c.leads;
+    }
     result.times.relocalize_ms += MsSince(t);
     const bool mature = !kept.empty() && kept[0].first.frames >= kCandidateMinFrames && kept[0].first.misses == 0;
     const bool alone = mature && kept.size() == 1;
-    const bool clear = mature && kept.size() > 1 &&
-                       kept[1].first.log_evidence - kept[0].first.log_evidence <= std::log(kCandidateDecision);
+    const bool by_evidence = mature && kept.size() > 1 &&
+                             kept[1].first.log_evidence - kept[0].first.log_evidence <= std::log(kCandidateDecision);
+    // A lead on every frame decides sooner, but only among all the poses
+    // the search found the image to allow.
+    const int lead_frames = cfg.relocalization.candidate_lead_frames;
+    const bool by_lead = mature && kept.size() > 1 && state_.candidates_complete && lead_frames > 0 &&
+                         kept[0].first.frames >= lead_frames && kept[0].first.leads == kept[0].first.frames;
+    const bool clear = by_evidence || by_lead;
     if (alone || clear) {
       RelocalizeResult rr;
       rr.status = RelocalizeStatus::kOk;
       rr.world_from_cam = kept[0].first.world_from_cam;
       rr.covariance = ImageCovariance(kept[0].second, icfg.pixel_sigma_floor);
-      rr.reason = alone ? "the other candidates stopped explaining the images"
-                        : Format("over %.0f frames it explained the images %.1f times better than the next",
-                                 kept[0].first.frames,
-                                 std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence));
+      rr.reason = alone         ? "the other candidates stopped explaining the images"
+                  : by_evidence ? Format("over %.0f frames it explained the images %.1f times better than the next",
+                                         kept[0].first.frames,
+                                         std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence))
+                                : Format("it explained the most of each of %.0f images (%.2f times the next)",
+                                         kept[0].first.frames,
+                                         std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence));
       AcceptRelocalization(rr, state_.steps);
       state_.unverified_remaining = kUnverifiedFrames;
       fill_from(kept[0].second);

@@ -136,6 +136,7 @@ struct PoseCandidate {
   double log_evidence = 0;  // sum over frames of log(its support / the best's)
   int frames = 0;           // frames it was scored on
   int misses = 0;           // frames in a row it explained little (dropped at 2)
+  int leads = 0;            // frames on which it explained the most
 };
 
 // A global localization a Step asked for in deferred mode: the frame's
@@ -181,6 +182,9 @@ struct LocalizerState {
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
   std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart
+  // The candidates are every pose the search found to explain the image
+  // about as well as the best (none left out for their number).
+  bool candidates_complete = false;
   // How far the prediction was from the fused estimate lately: the largest
   // image displacement (ideal px) of a matched edge's end between the two
   // poses, each frame's the larger of its own and 0.8 times the last; NaN

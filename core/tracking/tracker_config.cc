@@ -275,6 +275,8 @@ const std::vector<Field>& Fields() {
                     ULYSSE_REF(double, relocalization.precision_exponent), 0, false));
     f.push_back(Dbl("relocalization.symmetric_ambiguity_ratio",
                     ULYSSE_REF(double, relocalization.symmetric_ambiguity_ratio), 0, true));
+    f.push_back(Int("relocalization.candidate_lead_frames",
+                    ULYSSE_REF(int, relocalization.candidate_lead_frames), 0));
     // dead reckoning through views without enough model edges
     f.push_back(Int("coast.max_frames", ULYSSE_REF(int, coast.max_frames), 0));
     f.push_back(Int("coast.max_visible_edges", ULYSSE_REF(int, coast.max_visible_edges), 0));

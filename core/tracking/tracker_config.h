@@ -195,6 +195,13 @@ struct RelocalizationOptions {
   // being few (on 672 frames of 33 runs, seeds 301-312 and 401-418, every
   // wrong winner that passed the other checks had a copy at >= 0.87).
   double symmetric_ambiguity_ratio = 0.75;
+  // An ambiguous relocalization's candidate that explained the most of the
+  // image on each of its first this many frames (and since) is adopted without
+  // waiting for 4 times its rivals' evidence, provided the search kept every
+  // pose that explained the image about as well: among a truncated set (a
+  // warehouse's periodic copies) every candidate may be wrong, and one of them
+  // leads all the same. 0: only the evidence ratio decides.
+  int candidate_lead_frames = 3;
 };
 
 // Dead reckoning through a view that holds too few of the model's edges to

@@ -2,6 +2,7 @@
 // on runs rendered from the built-in sites.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 
 #include "core/scene/model_loader.h"
@@ -396,6 +397,25 @@ TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
   EXPECT_GE(ok_right, 10);  // of 20 (12 on seed 16; the first two are confirming)
 }
 
+// Steps through the run until an ambiguous answer's candidate is adopted
+// (path "global"): every frame before is LOST, the adopted pose is right and
+// not yet OK (confirmed over the next frames first). `after_each` runs after
+// every step. Returns the frame it was adopted on, -1 if none.
+int StepUntilAdopted(const SimulatedRun& run, Localizer& localizer, const std::function<void()>& after_each = {}) {
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer.Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    if (after_each) after_each();
+    if (r.path == "global") {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+      EXPECT_NE(r.status, TrackStatus::kOk);
+      return static_cast<int>(i);
+    }
+    EXPECT_EQ(r.status, TrackStatus::kLost);
+  }
+  return -1;
+}
+
 // Two candidates of an ambiguous answer that M4 pulls onto the same pose
 // are one: it is adopted once it has been checked over the frames, instead
 // of two copies that never tell themselves apart.
@@ -417,20 +437,47 @@ TEST(GlobalLocalization, CandidatesThatConvergeOnOnePoseAreOne) {
   }
   localizer->AcceptRelocalization(ambiguous, localizer->state().steps);
   ASSERT_EQ(localizer->state().candidates.size(), 2u);
-  int adopted_at = -1;
-  for (size_t i = 0; i < run.size() && adopted_at < 0; ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
-    SCOPED_TRACE(Describe(r, i));
+  const int adopted_at = StepUntilAdopted(run, *localizer, [&] {
     EXPECT_LE(localizer->state().candidates.size(), 1u) << "the two copies were kept apart";
-    if (r.path == "global") {
-      adopted_at = static_cast<int>(i);
-      EXPECT_TRUE(run.Right(r.world_from_cam, i));
-      EXPECT_NE(r.status, TrackStatus::kOk);  // confirmed over the next frames first
+  });
+  EXPECT_EQ(adopted_at, 2) << "adopted after the 3 frames a candidate is checked over";
+}
+
+// An ambiguous answer's candidate that explains the most of every image is
+// adopted after the 3 frames it is checked over, without waiting for 4 times
+// its rival's evidence, when the search left no candidate out; among a set
+// cut short (more poses explained the image alike than are kept, as a
+// warehouse's periodic copies do) the lead proves nothing and only the
+// evidence ratio decides.
+TEST(GlobalLocalization, ACandidateThatLeadsEveryFrameIsAdoptedWhenNoneWasLeftOut) {
+  sim::RunOptions options;
+  options.frames = 8;
+  options.seed = 18;
+  const SimulatedRun run("corridor", options);
+  // The search's own hypotheses on the first frame: the truth first, three
+  // wrong poses along the corridor at 61-68 % of its score (and 73-76 % of its
+  // support: 4 times its evidence would take 5 frames), then weaker ones.
+  RelocalizeResult answer = run.MakeLocalizer()->Relocalize(run.Image(0));
+  ASSERT_GE(answer.hypotheses.size(), 5u);
+  ASSERT_TRUE(run.Right(answer.hypotheses.front().world_from_cam, 0));
+  answer.status = RelocalizeStatus::kAmbiguous;
+  for (const bool cut_short : {false, true}) {
+    SCOPED_TRACE(cut_short ? "a set cut short" : "a complete set");
+    RelocalizeResult ambiguous = answer;
+    // Cut short: one more pose with the share than the 4 the tracker keeps.
+    if (cut_short) ambiguous.hypotheses[4].score = 0.65 * ambiguous.hypotheses.front().score;
+    auto localizer = run.MakeLocalizer();
+    localizer->ResetGlobal();
+    localizer->AcceptRelocalization(ambiguous, localizer->state().steps);
+    EXPECT_EQ(localizer->state().candidates.size(), 4u);
+    EXPECT_EQ(localizer->state().candidates_complete, !cut_short);
+    const int adopted_at = StepUntilAdopted(run, *localizer);
+    if (cut_short) {
+      EXPECT_GT(adopted_at, 2) << "a lead among a set cut short decided";
     } else {
-      EXPECT_EQ(r.status, TrackStatus::kLost);
+      EXPECT_EQ(adopted_at, 2) << "adopted once it led on the 3 frames a candidate is checked over";
     }
   }
-  EXPECT_EQ(adopted_at, 2) << "adopted after the 3 frames a candidate is checked over";
 }
 
 // A global localization that failed only as too imprecise (a unique pose,

@@ -1,0 +1,54 @@
+// The tracker state a session stores: what an ambiguous relocalization's
+// candidates have gathered survives the store (a restart, a failover) intact.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "server/convert.h"
+
+namespace ulysse::server {
+namespace {
+
+TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
+  LocalizerState state;
+  state.initialized = true;
+  state.filter.valid = true;
+  state.filter.covariance = Matrix6::Identity() * 1e-4;
+  state.filter.translation_information = state.filter.rotation_information = 1;
+  PoseCandidate a;
+  a.world_from_cam = Rigid3(Eigen::Quaterniond::Identity(), Vector3(1, 2, 3));
+  a.log_evidence = -0.4;
+  a.frames = 3;
+  a.misses = 1;
+  a.leads = 2;
+  PoseCandidate b = a;
+  b.world_from_cam = Rigid3(Eigen::Quaterniond::Identity(), Vector3(-4, 0, 5));
+  b.leads = 0;
+  state.candidates = {a, b};
+  state.candidates_complete = true;
+
+  internal::LocalizerState stored;
+  FromLocalizerState(state, &stored);
+  LocalizerState back;
+  std::string error;
+  ASSERT_TRUE(ToLocalizerState(stored, &back, &error)) << error;
+  ASSERT_EQ(back.candidates.size(), 2u);
+  EXPECT_TRUE(back.candidates_complete);
+  for (size_t i = 0; i < 2; ++i) {
+    const PoseCandidate& in = state.candidates[i];
+    const PoseCandidate& out = back.candidates[i];
+    EXPECT_NEAR((out.world_from_cam.translation - in.world_from_cam.translation).norm(), 0, 1e-12);
+    EXPECT_DOUBLE_EQ(out.log_evidence, in.log_evidence);
+    EXPECT_EQ(out.frames, in.frames);
+    EXPECT_EQ(out.misses, in.misses);
+    EXPECT_EQ(out.leads, in.leads);
+  }
+  // A set cut short stays so.
+  state.candidates_complete = false;
+  FromLocalizerState(state, &stored);
+  ASSERT_TRUE(ToLocalizerState(stored, &back, &error)) << error;
+  EXPECT_FALSE(back.candidates_complete);
+}
+
+}  // namespace
+}  // namespace ulysse::server
