@@ -673,8 +673,11 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // A lead on every frame decides sooner, but only among all the poses
     // the search found the image to allow.
     const int lead_frames = cfg.relocalization.candidate_lead_frames;
+    auto led_every_frame = [](const PoseCandidate& c) { return c.leads == c.frames; };
     const bool by_lead = mature && kept.size() > 1 && state_.candidates_complete && lead_frames > 0 &&
-                         kept[0].first.frames >= lead_frames && kept[0].first.leads == kept[0].first.frames;
+                         kept[0].first.frames >= lead_frames && led_every_frame(kept[0].first) &&
+                         std::none_of(kept.begin() + 1, kept.end(),  // a tie all along is no lead
+                                      [&](const auto& k) { return led_every_frame(k.first); });
     const bool clear = by_evidence || by_lead;
     if (alone || clear) {
       RelocalizeResult rr;
