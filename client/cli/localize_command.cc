@@ -79,8 +79,8 @@ const bool kRegistered = RegisterCommand([](CLI::App& app) {
   sub->add_option("--frame", o->frame, "Frame number, 1-based")->capture_default_str();
   sub->add_option("--config", o->config, "Tracker config YAML");
   sub->add_flag("--json", o->json,
-                "Print one JSON object: status, reason, runner_up_ratio, symmetric_ratio, world_from_cam, time_ms, "
-                "hypotheses");
+                "Print one JSON object: status, reason, runner_up_ratio, symmetric_ratio, separation (the winner "
+                "refitted without its doubtful matches), world_from_cam, time_ms, hypotheses");
   sub->add_option("--overlay", o->overlay, "PNG of the frame with the winner (orange) and runners-up (blue)");
   return Command{sub, [o] { return RunLocalize(*o); }};
 });

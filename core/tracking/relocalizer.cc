@@ -12,6 +12,7 @@
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
 #include "core/tracking/oriented_distance.h"
+#include "core/tracking/solution_separation.h"
 
 namespace ulysse {
 
@@ -639,6 +640,35 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
   }
   else if (best.coverage < config_.integrity.min_coverage_ok)
     why = Fmt("%.0f%% of the visible edges matched", 100 * best.coverage);
+  // No odometry vets this pose: it must stay put without any of its doubtful
+  // matches, and without any pair of those that pull it most.
+  const bool unique = ratio < options_.ambiguity_ratio &&
+                      symmetric_ratio < config_.relocalization.symmetric_ambiguity_ratio;
+  if (why.empty() && unique && config_.relocalization.separation_pairs_among > 0) {
+    IntegrityOptions separation = config_.integrity;
+    separation.leave_out_pairs_among = config_.relocalization.separation_pairs_among;
+    result.separation = MeasureSolutionSeparation(best_m4, evidence.segments, camera_, m4.m2, separation,
+                                                  config_.face_border);
+    const SolutionSeparation& sep = result.separation;
+    struct Refit {
+      bool exceeds;
+      const char* without;
+      double m, deg;
+    };
+    for (const Refit& r : {Refit{sep.TwinsExceed(separation), "its matches beside a parallel line", sep.twin_shift_m,
+                                 sep.twin_shift_deg},
+                           Refit{sep.LeaveOutExceeds(separation), "one of its matches", sep.leave_out_shift_m,
+                                 sep.leave_out_shift_deg},
+                           Refit{sep.PairOutExceeds(separation), "two of its matches", sep.pair_out_shift_m,
+                                 sep.pair_out_shift_deg}}) {
+      if (!r.exceeds) continue;
+      why = std::string("the pose rests on ") + r.without +
+            Fmt(": without them it moves %.3f m, %.2f deg (OK needs <= %.3f m", r.m, r.deg,
+                separation.max_twin_shift_m) +
+            Fmt(", %.2f deg)", separation.max_twin_shift_deg);
+      break;
+    }
+  }
   if (ratio >= options_.ambiguity_ratio) {
     result.status = RelocalizeStatus::kAmbiguous;
     result.reason += Fmt("%.0f distinct poses explain the image alike: the second %.2f m away explains %.0f%%",

@@ -25,6 +25,7 @@
 #include "core/scene/structure_symmetry.h"
 #include "core/tracking/frame_evidence.h"
 #include "core/tracking/motion_spec.h"
+#include "core/tracking/solution_separation.h"
 #include "core/tracking/tracker_config.h"
 
 namespace ulysse {
@@ -118,6 +119,9 @@ struct RelocalizeResult {
   bool only_imprecise = false;
   double runner_up_ratio = 0;           // the best distinct rival's score / the winner's
   double symmetric_ratio = 0;           // the best symmetric copy's score / the winner's
+  // The winner fitted again without its doubtful matches (computed when it
+  // is otherwise OK and unique): beyond the bound, FAILED.
+  SolutionSeparation separation;
   int segments = 0, vertical_segments = 0, votes = 0;
   double time_ms = 0;
 };

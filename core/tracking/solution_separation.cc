@@ -40,29 +40,52 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
   if (s.twin_matches > 0 && static_cast<int>(free.size()) >= integrity.min_twin_free_matches) {
     if (const auto shift = refit_shift(free)) std::tie(s.twin_shift_m, s.twin_shift_deg) = *shift;
   }
-  // ...and without each of the longest matches in turn.
-  if (integrity.leave_out_longest > 0 && static_cast<int>(fit.matches.size()) > integrity.min_twin_free_matches) {
+  // ...and without each of the longest matches in turn (every match when
+  // pairs are left out too: the pairs are chosen by each match's pull).
+  const size_t n = fit.matches.size();
+  const size_t pairs_among = integrity.leave_out_pairs_among > 1 ? integrity.leave_out_pairs_among : 0;
+  if ((integrity.leave_out_longest > 0 || pairs_among > 0) &&
+      static_cast<int>(n) > integrity.min_twin_free_matches) {
     std::vector<std::pair<double, size_t>> by_length;
-    for (size_t i = 0; i < fit.matches.size(); ++i) {
+    for (size_t i = 0; i < n; ++i) {
       const LineMatch& m = fit.matches[i].match;
       by_length.push_back({(m.s2 - m.s1).norm(), i});
     }
-    const size_t k = std::min(by_length.size(), static_cast<size_t>(integrity.leave_out_longest));
+    const size_t k = pairs_among > 0 ? n : std::min(n, static_cast<size_t>(integrity.leave_out_longest));
     std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
     std::vector<LineMatch> rest;
-    for (size_t j = 0; j < k; ++j) {
+    auto without = [&](size_t a, size_t b) {
       rest.clear();
-      for (size_t i = 0; i < fit.matches.size(); ++i) {
-        if (i != by_length[j].second) rest.push_back(fit.matches[i].match);
+      for (size_t i = 0; i < n; ++i) {
+        if (i != a && i != b) rest.push_back(fit.matches[i].match);
       }
-      const auto shift = refit_shift(rest);
+      return refit_shift(rest);
+    };
+    // The farthest refit (NaN until one is fitted).
+    auto keep_farthest = [](const std::pair<double, double>& shift, double* m, double* deg) {
+      *m = std::isfinite(*m) ? std::max(*m, shift.first) : shift.first;
+      *deg = std::isfinite(*deg) ? std::max(*deg, shift.second) : shift.second;
+    };
+    std::vector<std::pair<double, size_t>> pull;  // a match's shift when left out, in units of the bound
+    for (size_t j = 0; j < k; ++j) {
+      const size_t i = by_length[j].second;
+      const auto shift = without(i, i);
       if (!shift) continue;
-      // The farthest of them (NaN until one is fitted).
-      s.leave_out_shift_m = std::isfinite(s.leave_out_shift_m) ? std::max(s.leave_out_shift_m, shift->first)
-                                                              : shift->first;
-      s.leave_out_shift_deg = std::isfinite(s.leave_out_shift_deg) ? std::max(s.leave_out_shift_deg, shift->second)
-                                                                  : shift->second;
+      keep_farthest(*shift, &s.leave_out_shift_m, &s.leave_out_shift_deg);
+      pull.push_back({shift->first / integrity.max_twin_shift_m +
+                          shift->second / std::max(1e-9, integrity.max_twin_shift_deg),
+                      i});
+    }
+    const size_t m = std::min(pull.size(), pairs_among);
+    std::partial_sort(pull.begin(), pull.begin() + m, pull.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t a = 0; a < m; ++a) {
+      for (size_t b = a + 1; b < m; ++b) {
+        if (const auto shift = without(pull[a].second, pull[b].second)) {
+          keep_farthest(*shift, &s.pair_out_shift_m, &s.pair_out_shift_deg);
+        }
+      }
     }
   }
   return s;

@@ -3,9 +3,11 @@
 // without its doubtful ones. M2 fits it again without the matches a parallel
 // line beside could stand for (a stripe's other side, a border's paint), and
 // without each of its longest matches in turn (a long line matched to the
-// neighbouring edge has no twin, but the pose may rest on it); a pose that
+// neighbouring edge has no twin, but the pose may rest on it), and, where
+// asked, without pairs of the matches that pull it most; a pose that
 // moves more than the bound (integrity.max_twin_shift_m / _deg) is not OK.
-// The tracker's verdict (Localizer::Step) uses it on frames that would be OK.
+// The tracker's verdict (Localizer::Step) uses it on frames that would be OK,
+// global localization (Relocalizer::Run) on its winner.
 #include <limits>
 #include <vector>
 
@@ -22,6 +24,7 @@ struct SolutionSeparation {
   int twin_matches = 0;  // matches with an unmatched parallel line close beside
   double twin_shift_m = kNaN, twin_shift_deg = kNaN;  // the pose without them (NaN: not fitted)
   double leave_out_shift_m = kNaN, leave_out_shift_deg = kNaN;  // the farthest without one longest match
+  double pair_out_shift_m = kNaN, pair_out_shift_deg = kNaN;    // the farthest without a pair of matches
 
   // Whether either refit lies beyond the bound.
   bool TwinsExceed(const IntegrityOptions& o) const {
@@ -30,12 +33,18 @@ struct SolutionSeparation {
   bool LeaveOutExceeds(const IntegrityOptions& o) const {
     return leave_out_shift_m > o.max_twin_shift_m || leave_out_shift_deg > o.max_twin_shift_deg;
   }
+  bool PairOutExceeds(const IntegrityOptions& o) const {
+    return pair_out_shift_m > o.max_twin_shift_m || pair_out_shift_deg > o.max_twin_shift_deg;
+  }
+  bool Exceeds(const IntegrityOptions& o) const { return TwinsExceed(o) || LeaveOutExceeds(o) || PairOutExceeds(o); }
 };
 
 // The separations of `fit` (a valid M4 outcome on `segments`). The twin refit
 // runs when some matches have a twin and at least integrity.min_twin_free_matches
 // others remain; the leave-one-out refits over integrity.leave_out_longest
-// matches when there are more than min_twin_free_matches. Nothing runs when
+// matches when there are more than min_twin_free_matches (over every match,
+// and then over the pairs among the leave_out_pairs_among that move the pose
+// most alone, when leave_out_pairs_among > 1). Nothing runs when
 // integrity is disabled or max_twin_shift_m is 0. `m2` is the M2 used for the
 // fit (its prior and covariance are dropped: the image alone must hold).
 SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::vector<Segment>& segments,

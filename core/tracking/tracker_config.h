@@ -130,6 +130,15 @@ struct IntegrityOptions {
   // longest matches in turn (a long line matched to a neighbouring edge has
   // no twin); checked with more than min_twin_free_matches matches (0: never).
   int leave_out_longest = 3;
+  // A pose the image alone must hold (global localization, which no odometry
+  // vets) is also fitted without each pair among the leave_out_pairs_among
+  // matches that move it most alone (every match left out in turn then):
+  // two wrong matches can pull a pose together where neither does alone (a
+  // pillar's foot and its floor line matched to a tile joint, 5 cm off).
+  // The same bound; 0: never. The tracker's poses keep 0 (the odometry vets
+  // them, and 0.5 ms is their checks' budget); the relocalizer uses
+  // relocalization.separation_pairs_among.
+  int leave_out_pairs_among = 0;
   // Share of the visible edges matched, and of the image cells they reach.
   double min_coverage_ok = 0.3;
   double min_spread_ok = 0.25;
@@ -202,6 +211,12 @@ struct RelocalizationOptions {
   // warehouse's periodic copies) every candidate may be wrong, and one of them
   // leads all the same. 0: only the evidence ratio decides.
   int candidate_lead_frames = 3;
+  // A global localization is OK only if the winner stays within the
+  // integrity's separation bound (max_twin_shift_m / _deg) when fitted
+  // without its twin matches, without each match, and without each pair
+  // among the this many matches that move it most (IntegrityOptions::
+  // leave_out_pairs_among). 0: none of these refits.
+  int separation_pairs_among = 6;
 };
 
 // Dead reckoning through a view that holds too few of the model's edges to

@@ -39,11 +39,11 @@ Fit FitOf(const SyntheticLineProblem& p, const std::vector<LineMatch>& matches) 
   return f;
 }
 
-SyntheticLineProblem Problem() {
-  std::mt19937 rng(7);
+SyntheticLineProblem Problem(unsigned seed = 7, int lines = 8, double pixel_noise = 0.3) {
+  std::mt19937 rng(seed);
   SyntheticLineOptions o;
-  o.num_lines = 8;
-  o.pixel_noise = 0.3;
+  o.num_lines = lines;
+  o.pixel_noise = pixel_noise;
   o.min_depth = 3;
   o.max_depth = 6;
   return MakeSyntheticLineProblem(rng, o);
@@ -106,6 +106,49 @@ TEST(SolutionSeparation, AMatchWithAParallelLineBesideIsRefittedWithout) {
   EXPECT_EQ(s.twin_matches, 1);
   ASSERT_TRUE(std::isfinite(s.twin_shift_m));  // 7 free matches >= min_twin_free_matches
   EXPECT_FALSE(s.TwinsExceed(io)) << s.twin_shift_m;  // the right line: the pose stays put
+}
+
+// The segment of `m` moved to where its edge projects at `cam_from_world`:
+// each end goes to the point of the edge it shows at the truth.
+LineMatch SeenFrom(const SyntheticLineProblem& p, LineMatch m, const Rigid3& cam_from_world) {
+  for (Vector2* s : {&m.s1, &m.s2}) {
+    double best_t = 0, best_d = 1e18;
+    for (double t = -0.5; t <= 1.5; t += 1e-4) {
+      const double d = (p.camera.ProjectIdeal(p.cam_from_world * (m.P1 + t * (m.P2 - m.P1))) - *s).norm();
+      if (d < best_d) best_d = d, best_t = t;
+    }
+    *s = p.camera.ProjectIdeal(cam_from_world * (m.P1 + best_t * (m.P2 - m.P1)));
+  }
+  return m;
+}
+
+TEST(SolutionSeparation, TwoWrongMatchesThatPullTogetherAreFoundByLeavingOutPairs) {
+  const SyntheticLineProblem p = Problem(11, 12, 0.2);
+  // Two matches show their edges as seen from 12 cm aside (a pillar's foot
+  // and its floor line matched to a tile joint): the fit leans towards
+  // there, and each of them alone holds it.
+  const Rigid3 aside = Rigid3(Eigen::Quaterniond::Identity(), Vector3(0.12, 0, 0)) * p.cam_from_world;
+  std::vector<LineMatch> matches = p.matches;
+  for (size_t i : {size_t{0}, size_t{1}}) matches[i] = SeenFrom(p, matches[i], aside);
+  const Fit f = FitOf(p, matches);
+  IntegrityOptions io;
+  io.leave_out_pairs_among = 0;  // the tracker's default: no pairs
+  const SolutionSeparation single = MeasureSolutionSeparation(f.outcome, f.segments, p.camera, {}, io, {});
+  EXPECT_TRUE(std::isnan(single.pair_out_shift_m));
+  io.leave_out_pairs_among = 6;
+  const SolutionSeparation s = MeasureSolutionSeparation(f.outcome, f.segments, p.camera, {}, io, {});
+  const double off = PositionDistance(f.outcome.cam_from_world.Inverse(), p.cam_from_world.Inverse());
+  EXPECT_GT(off, 0.01) << "the two pull the fit this far off the truth";
+  ASSERT_TRUE(std::isfinite(s.leave_out_shift_m));
+  EXPECT_FALSE(s.LeaveOutExceeds(io)) << "one left out, the other holds: " << s.leave_out_shift_m << " m";
+  ASSERT_TRUE(std::isfinite(s.pair_out_shift_m));
+  EXPECT_TRUE(s.PairOutExceeds(io)) << s.pair_out_shift_m << " m, " << s.pair_out_shift_deg << " deg";
+  EXPECT_TRUE(s.Exceeds(io));
+  // The same lines all rightly matched: no pair moves the fit.
+  const Fit right = FitOf(p, p.matches);
+  const SolutionSeparation r = MeasureSolutionSeparation(right.outcome, right.segments, p.camera, {}, io, {});
+  ASSERT_TRUE(std::isfinite(r.pair_out_shift_m));
+  EXPECT_FALSE(r.Exceeds(io)) << r.pair_out_shift_m << " m, " << r.pair_out_shift_deg << " deg";
 }
 
 }  // namespace

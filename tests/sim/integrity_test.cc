@@ -2,6 +2,7 @@
 // on runs rendered from the built-in sites.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -360,6 +361,11 @@ TEST(GlobalLocalization, FramesOfEachBuiltInSite) {
           EXPECT_LT(r.runner_up_ratio, RelocalizeOptions{}.ambiguity_ratio);
           EXPECT_LT(r.symmetric_ratio, symmetric_limit);
           EXPECT_GT(r.hypotheses.front().score, 0);
+          // ...and the winner holds without any one of its matches or any
+          // pair of those that pull it most.
+          ASSERT_TRUE(std::isfinite(r.separation.leave_out_shift_m));
+          ASSERT_TRUE(std::isfinite(r.separation.pair_out_shift_m));
+          EXPECT_FALSE(r.separation.Exceeds(TrackerConfig{}.integrity));
           break;
         case RelocalizeStatus::kAmbiguous:
           EXPECT_FALSE(c.must_be_ok);
