@@ -88,7 +88,7 @@ struct RelocalizeOptions {
   double heading_step_deg = 1.5;
   double cell_m = 0.08;                // floor cells of the vote
   double vertical_tolerance_deg = 1.5; // a segment this close to the vertical vanishing direction is vertical
-  double min_vertical_length_px = 25;
+  double min_vertical_length_px = 15;  // a hall's far uprights are 15-25 px long (25 missed some views)
   int max_vertical_segments = 40;      // the longest
   double max_range_m = 25;
   double min_votes = 3.0;              // weighted votes of the segments meeting in a cell
