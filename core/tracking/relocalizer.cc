@@ -642,9 +642,9 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     why = Fmt("%.0f%% of the visible edges matched", 100 * best.coverage);
   // No odometry vets this pose: it must stay put without any of its doubtful
   // matches, and without any pair of those that pull it most.
-  const bool unique = ratio < options_.ambiguity_ratio &&
-                      symmetric_ratio < config_.relocalization.symmetric_ambiguity_ratio;
-  if (why.empty() && unique && config_.relocalization.separation_pairs_among > 0) {
+  const bool rival_alike = ratio >= options_.ambiguity_ratio;
+  const bool symmetric_alike = symmetric_ratio >= config_.relocalization.symmetric_ambiguity_ratio;
+  if (why.empty() && !rival_alike && !symmetric_alike && config_.relocalization.separation_pairs_among > 0) {
     IntegrityOptions separation = config_.integrity;
     separation.leave_out_pairs_among = config_.relocalization.separation_pairs_among;
     result.separation = MeasureSolutionSeparation(best_m4, evidence.segments, camera_, m4.m2, separation,
@@ -669,7 +669,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
       break;
     }
   }
-  if (ratio >= options_.ambiguity_ratio) {
+  if (rival_alike) {
     result.status = RelocalizeStatus::kAmbiguous;
     result.reason += Fmt("%.0f distinct poses explain the image alike: the second %.2f m away explains %.0f%%",
                          static_cast<double>(std::count_if(distinct.begin(), distinct.end(),
@@ -680,7 +680,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
                          PositionDistance(distinct[1]->first.world_from_cam, best.world_from_cam), 100 * ratio) +
                      " of the best's score";
     if (!why.empty()) result.reason += "; and the best: " + why;
-  } else if (symmetric_ratio >= config_.relocalization.symmetric_ambiguity_ratio) {
+  } else if (symmetric_alike) {
     result.status = RelocalizeStatus::kAmbiguous;
     result.reason += Fmt("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its score",
                          PositionDistance(symmetric_copy->world_from_cam, best.world_from_cam),
