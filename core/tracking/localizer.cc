@@ -202,6 +202,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.last_odom_from_robot.reset();
   state_.confirm_remaining = 0;
   state_.unverified_remaining = 0;
+  state_.doubted_remaining = 0;
   StartTrack();
   filter_.Reset(world_from_cam, ResetCovariance());
   state_.filter = filter_.state();
@@ -259,7 +260,8 @@ bool Localizer::PredictionTrusted(bool init) const {
   return config_.bands.enabled && detector_ && detector_->SupportsMask() && config_.strategy == "prediction-first" &&
          !init && state_.initialized && !state_.global_pending && state_.candidates.empty() &&
          filter_.state().valid && state_.previous_fused && state_.consecutive_lost == 0 &&
-         state_.consecutive_unfused == 0 && state_.confirm_remaining == 0 && state_.unverified_remaining == 0;
+         state_.consecutive_unfused == 0 && state_.confirm_remaining == 0 && state_.unverified_remaining == 0 &&
+         state_.doubted_remaining == 0;
 }
 
 std::shared_ptr<const Relocalizer> Localizer::GetRelocalizer() const {
@@ -331,6 +333,7 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   }
   if (result.status != RelocalizeStatus::kOk || !result.world_from_cam.IsFinite()) return;
   state_.candidates.clear();
+  state_.doubted_remaining = 0;  // a unique answer (an adopted candidate is unverified instead)
   Matrix6 cov = result.covariance;
   if (!cov.allFinite() || cov.isZero()) {
     const double sp = 0.02, sr = Deg2Rad(0.5);
@@ -762,6 +765,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     return finish();
   }
 
+  // An ambiguous global localization doubts the belief (it ran after frames
+  // that disagreed with it): a pose the track takes from the belief while
+  // its candidates are told apart was picked among them by that belief (a
+  // robot carried one shelf along an aisle sees the place the odometry
+  // expects: 2.4 m off, OK). The track goes on from it, but it is OK only
+  // once the images tell it from its symmetric copies.
+  const bool belief_picks = icfg.enabled && state_.candidates.size() > 1;
+  const bool doubted = belief_picks || state_.doubted_remaining > 0;
+
   // --- M4 from the prediction, M3 when that fails ------------------------
   M4RefineOptions m4 = MakeM4RefineOptions(cfg, init, planar, motion_.up, widen);
   M4RefineOptions m4_prior = m4;
@@ -796,7 +808,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     for (const StructureSymmetry& sym : symmetries_) {
       for (const Rigid3& S : sym.Moves()) {
         const Rigid3 start = S * est;
-        if (state_.unverified_remaining == 0 && filter_.Innovation(start, cov) > gate) continue;
+        if (state_.unverified_remaining == 0 && !doubted && filter_.Innovation(start, cov) > gate) continue;
         starts.push_back(start);
       }
     }
@@ -989,10 +1001,12 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   }
   const Rigid3 estimate = chosen.cam_from_world.Inverse();
   bool ambiguous = false;
+  double strongest_rival_ratio = 0;  // excluded or not
   {
     double best_ratio = -1;
     for (const Rival& r : rivals) {
       const double ratio = chosen.support_px > 0 ? r.outcome.support_px / chosen.support_px : 0.0;
+      strongest_rival_ratio = std::max(strongest_rival_ratio, ratio);
       // The prediction (after a reset: the given pose) excludes it.
       // Not while the track is unverified: its prediction is the choice under test.
       const bool excluded = icfg.enabled && r.innovation > gate && state_.unverified_remaining == 0;
@@ -1090,6 +1104,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                Format("the pose rests on %.0f matches a parallel line beside could stand for: without them",
                       sep.twin_matches),
                sep.twin_shift_m, sep.twin_shift_deg);
+    if (sep.TwinsUnchecked(icfg)) AddReason(&reasons, TwinsUncheckedReason(sep, icfg));
     separation(sep.LeaveOutExceeds(icfg),
                Format("the pose rests on one of its %.0f longest lines: without it", icfg.leave_out_longest),
                sep.leave_out_shift_m, sep.leave_out_shift_deg);
@@ -1131,15 +1146,21 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
   }
   fig.confirming = state_.confirm_remaining;
-  if (state_.unverified_remaining > 0) {
-    const bool told_apart = !(fig.rival_ratio >= kUnverifiedRivalRatio);  // NaN: no rival explains anything
-    if (fuse && told_apart) --state_.unverified_remaining;
-    if (state_.unverified_remaining > 0 || !fuse) {
-      AddReason(&reasons, "unverified: chosen among ambiguous candidates; OK once " +
-                              std::to_string(std::max(1, state_.unverified_remaining)) +
+  // A pose under test is told from its symmetric copies on a frame where no
+  // rival, copies included whether the prediction excludes them or not,
+  // explains half as much of the image; until that happened on enough
+  // frames it is not OK.
+  auto verify = [&](int* remaining, const std::string& chosen_how) {
+    if (*remaining == 0) return;
+    if (fuse && strongest_rival_ratio < kUnverifiedRivalRatio) --*remaining;
+    if (*remaining > 0 || !fuse) {
+      AddReason(&reasons, "unverified: " + chosen_how + "; OK once " + std::to_string(std::max(1, *remaining)) +
                               " more frames tell it from its symmetric copies");
     }
-  }
+  };
+  verify(&state_.unverified_remaining, "chosen among ambiguous candidates");
+  if (fuse && belief_picks) state_.doubted_remaining = kUnverifiedFrames;
+  verify(&state_.doubted_remaining, "the belief picked it among an ambiguous global localization's candidates");
   result.times.integrity_ms = MsSince(t_integrity) - (m4_ms - m4_before_rivals);
   result.times.m4_ms = m4_ms;
 

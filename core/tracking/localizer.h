@@ -179,6 +179,11 @@ struct LocalizerState {
   // has to tell the pose from its symmetric copies before it may be OK (the
   // odometry cannot: it moves every copy alike).
   int unverified_remaining = 0;
+  // After the track took a pose from its belief while an ambiguous
+  // relocalization's candidates were being told apart: frames whose image
+  // still has to tell it from its symmetric copies before it may be OK (the
+  // track goes on from it meanwhile).
+  int doubted_remaining = 0;
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
   std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart

@@ -668,6 +668,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
             Fmt(", %.2f deg)", separation.max_twin_shift_deg);
       break;
     }
+    if (why.empty() && sep.TwinsUnchecked(separation)) why = TwinsUncheckedReason(sep, separation);
   }
   if (rival_alike) {
     result.status = RelocalizeStatus::kAmbiguous;

@@ -10,6 +10,12 @@
 
 namespace ulysse {
 
+std::string TwinsUncheckedReason(const SolutionSeparation& s, const IntegrityOptions& o) {
+  return "the pose rests on " + std::to_string(s.twin_matches) +
+         " matches a parallel line beside could stand for, and the " + std::to_string(s.twin_free_matches) +
+         " others are too few to fit it without them (OK needs " + std::to_string(o.min_twin_free_matches) + ")";
+}
+
 SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::vector<Segment>& segments,
                                              const Camera& camera, const LinePoseOptions& m2,
                                              const IntegrityOptions& integrity, const FaceBorderOptions& face_border) {
@@ -37,6 +43,7 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
     if (twin[i]) ++s.twin_matches;
     else free.push_back(fit.matches[i].match);
   }
+  s.twin_free_matches = static_cast<int>(free.size());
   if (s.twin_matches > 0 && static_cast<int>(free.size()) >= integrity.min_twin_free_matches) {
     if (const auto shift = refit_shift(free)) std::tie(s.twin_shift_m, s.twin_shift_deg) = *shift;
   }

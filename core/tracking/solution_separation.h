@@ -9,6 +9,7 @@
 // The tracker's verdict (Localizer::Step) uses it on frames that would be OK,
 // global localization (Relocalizer::Run) on its winner.
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "core/geometry/camera.h"
@@ -22,13 +23,20 @@ namespace ulysse {
 struct SolutionSeparation {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   int twin_matches = 0;  // matches with an unmatched parallel line close beside
+  int twin_free_matches = 0;  // the others
   double twin_shift_m = kNaN, twin_shift_deg = kNaN;  // the pose without them (NaN: not fitted)
   double leave_out_shift_m = kNaN, leave_out_shift_deg = kNaN;  // the farthest without one longest match
   double pair_out_shift_m = kNaN, pair_out_shift_deg = kNaN;    // the farthest without a pair of matches
 
-  // Whether either refit lies beyond the bound.
+  // Whether a refit lies beyond the bound.
   bool TwinsExceed(const IntegrityOptions& o) const {
     return twin_shift_m > o.max_twin_shift_m || twin_shift_deg > o.max_twin_shift_deg;
+  }
+  // Some matches are a choice between two lines and too few others are left
+  // to fit the pose without them: nothing shows it would stand without them
+  // (paint beside most borders: 6 poses 6-7 cm off passed as OK).
+  bool TwinsUnchecked(const IntegrityOptions& o) const {
+    return twin_matches > 0 && twin_free_matches < o.min_twin_free_matches;
   }
   bool LeaveOutExceeds(const IntegrityOptions& o) const {
     return leave_out_shift_m > o.max_twin_shift_m || leave_out_shift_deg > o.max_twin_shift_deg;
@@ -36,12 +44,17 @@ struct SolutionSeparation {
   bool PairOutExceeds(const IntegrityOptions& o) const {
     return pair_out_shift_m > o.max_twin_shift_m || pair_out_shift_deg > o.max_twin_shift_deg;
   }
-  bool Exceeds(const IntegrityOptions& o) const { return TwinsExceed(o) || LeaveOutExceeds(o) || PairOutExceeds(o); }
+  bool Exceeds(const IntegrityOptions& o) const {
+    return TwinsExceed(o) || TwinsUnchecked(o) || LeaveOutExceeds(o) || PairOutExceeds(o);
+  }
 };
+
+// Why a pose with TwinsUnchecked is not OK, for a status's reason.
+std::string TwinsUncheckedReason(const SolutionSeparation& s, const IntegrityOptions& o);
 
 // The separations of `fit` (a valid M4 outcome on `segments`). The twin refit
 // runs when some matches have a twin and at least integrity.min_twin_free_matches
-// others remain; the leave-one-out refits over integrity.leave_out_longest
+// others remain (fewer: TwinsUnchecked); the leave-one-out refits over integrity.leave_out_longest
 // matches when there are more than min_twin_free_matches (over every match,
 // and then over the pairs among the leave_out_pairs_among that move the pose
 // most alone, when leave_out_pairs_among > 1). Nothing runs when

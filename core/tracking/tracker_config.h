@@ -122,10 +122,12 @@ struct IntegrityOptions {
   // HasParallelTwin): the pose fitted without them must lie within
   // max_twin_shift_m and max_twin_shift_deg of the estimate for OK, else the
   // pose rests on those choices. Checked when at least min_twin_free_matches
-  // matches are left (0 m: never).
+  // matches are left (4: one more than a planar pose's 3 unknowns); with
+  // fewer the frame is not OK, as nothing shows the pose would stand without
+  // them (0 m: never).
   double max_twin_shift_m = 0.025;
   double max_twin_shift_deg = 0.5;
-  int min_twin_free_matches = 6;
+  int min_twin_free_matches = 4;
   // The same bound for the pose fitted without each of the leave_out_longest
   // longest matches in turn (a long line matched to a neighbouring edge has
   // no twin); checked with more than min_twin_free_matches matches (0: never).

@@ -57,6 +57,16 @@ size_t Longest(const std::vector<LineMatch>& matches) {
   return best;
 }
 
+// A line 4 px beside segment `i` of `f`, unmatched: a stripe's other side.
+void AddTwinBeside(Fit* f, size_t i) {
+  Segment beside = f->segments[i];
+  const Vector2 n(-beside.direction.y(), beside.direction.x());
+  beside.p1 += 4 * n;
+  beside.p2 += 4 * n;
+  UpdateGeometry(&beside);
+  f->segments.push_back(beside);
+}
+
 TEST(SolutionSeparation, APoseAllItsLinesAgreeOnStaysPutWithoutAnyOfThem) {
   const SyntheticLineProblem p = Problem();
   const Fit f = FitOf(p, p.matches);
@@ -93,19 +103,42 @@ TEST(SolutionSeparation, APoseThatRestsOnOneLongLineMovesWithoutIt) {
 TEST(SolutionSeparation, AMatchWithAParallelLineBesideIsRefittedWithout) {
   const SyntheticLineProblem p = Problem();
   Fit f = FitOf(p, p.matches);
-  // An unmatched line 4 px beside the first match's segment: a stripe's
-  // other side.
-  Segment beside = f.segments[0];
-  const Vector2 n(-beside.direction.y(), beside.direction.x());
-  beside.p1 += 4 * n;
-  beside.p2 += 4 * n;
-  UpdateGeometry(&beside);
-  f.segments.push_back(beside);
+  AddTwinBeside(&f, 0);
   const IntegrityOptions io;
   const SolutionSeparation s = MeasureSolutionSeparation(f.outcome, f.segments, p.camera, {}, io, {});
   EXPECT_EQ(s.twin_matches, 1);
   ASSERT_TRUE(std::isfinite(s.twin_shift_m));  // 7 free matches >= min_twin_free_matches
   EXPECT_FALSE(s.TwinsExceed(io)) << s.twin_shift_m;  // the right line: the pose stays put
+}
+
+TEST(SolutionSeparation, APoseThatRestsOnTwinsWithTooFewOthersToRefitIsUnchecked) {
+  const SyntheticLineProblem p = Problem();  // 8 lines
+  const IntegrityOptions io;
+  const int enough = io.min_twin_free_matches;
+  ASSERT_LT(enough, 8);
+  Fit f = FitOf(p, p.matches);
+  // Twins beside all but `enough` matches: the refit runs and the right
+  // lines hold.
+  for (int i = 0; i < 8 - enough; ++i) AddTwinBeside(&f, i);
+  const SolutionSeparation checked = MeasureSolutionSeparation(f.outcome, f.segments, p.camera, {}, io, {});
+  EXPECT_EQ(checked.twin_matches, 8 - enough);
+  EXPECT_EQ(checked.twin_free_matches, enough);
+  ASSERT_TRUE(std::isfinite(checked.twin_shift_m));
+  EXPECT_FALSE(checked.TwinsUnchecked(io));
+  EXPECT_FALSE(checked.Exceeds(io)) << checked.twin_shift_m << " m, " << checked.leave_out_shift_m << " m";
+  // One more: too few others to fit without them; nothing shows the pose
+  // would stand without its twins, right as it is.
+  AddTwinBeside(&f, 8 - enough);
+  const SolutionSeparation unchecked = MeasureSolutionSeparation(f.outcome, f.segments, p.camera, {}, io, {});
+  EXPECT_EQ(unchecked.twin_free_matches, enough - 1);
+  EXPECT_TRUE(std::isnan(unchecked.twin_shift_m));
+  EXPECT_TRUE(unchecked.TwinsUnchecked(io));
+  EXPECT_TRUE(unchecked.Exceeds(io));
+  const std::string why = TwinsUncheckedReason(unchecked, io);
+  EXPECT_NE(why.find(std::to_string(9 - enough) + " matches"), std::string::npos) << why;
+  // Without twins there is nothing to check.
+  const Fit plain = FitOf(p, p.matches);
+  EXPECT_FALSE(MeasureSolutionSeparation(plain.outcome, plain.segments, p.camera, {}, io, {}).TwinsUnchecked(io));
 }
 
 // The segment of `m` moved to where its edge projects at `cam_from_world`:

@@ -26,6 +26,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   b.leads = 0;
   state.candidates = {a, b};
   state.candidates_complete = true;
+  state.unverified_remaining = 1;
+  state.doubted_remaining = 2;
 
   internal::LocalizerState stored;
   FromLocalizerState(state, &stored);
@@ -34,6 +36,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   ASSERT_TRUE(ToLocalizerState(stored, &back, &error)) << error;
   ASSERT_EQ(back.candidates.size(), 2u);
   EXPECT_TRUE(back.candidates_complete);
+  EXPECT_EQ(back.unverified_remaining, 1);
+  EXPECT_EQ(back.doubted_remaining, 2);
   for (size_t i = 0; i < 2; ++i) {
     const PoseCandidate& in = state.candidates[i];
     const PoseCandidate& out = back.candidates[i];

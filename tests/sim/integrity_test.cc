@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "core/scene/model_loader.h"
@@ -328,6 +329,60 @@ TEST(Ambiguity, WarehouseNeverReportsAWrongPoseOk) {
     }
     if (!global) {
       EXPECT_GE(right, 27) << "of " << run.size();
+    }
+  }
+}
+
+// A robot carried one cabinet along the aisle sees what the odometry
+// expects: the track would take the image at the belief's place, one period
+// off, and the given copy is tracked OK (nothing could tell). Once a global
+// localization that ran on the belief's doubts has answered AMBIGUOUS (the
+// truth and its copy), the pose the belief picks is unverified: the track
+// goes on from it, never OK while its copy explains the images alike.
+TEST(Ambiguity, APoseTheBeliefPicksAmongAmbiguousCandidatesIsNotOk) {
+  const sim::Site site = sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / "warehouse");
+  std::optional<Rigid3> along;
+  for (const StructureSymmetry& s : FindStructureSymmetries(LoadSiteModel(site.model_path))) {
+    if (s.kind == StructureSymmetry::Kind::kTranslation) along = s.Moves().front();
+  }
+  ASSERT_TRUE(along.has_value());
+  sim::RunOptions options;
+  options.frames = 10;
+  options.seed = 20;  // mid-aisle: the copy's view is the truth's
+  const SimulatedRun run("warehouse", options);
+  const Rigid3 copy = *along * run.Truth(0);
+  ASSERT_GT(PositionDistance(copy, run.Truth(0)), 0.5);
+  for (const bool doubted : {false, true}) {
+    SCOPED_TRACE(doubted ? "after an ambiguous global localization" : "a given pose");
+    auto localizer = run.MakeLocalizer();
+    localizer->Reset(copy);
+    if (doubted) {
+      RelocalizeResult ambiguous;
+      ambiguous.status = RelocalizeStatus::kAmbiguous;
+      for (const Rigid3& pose : {copy, run.Truth(0)}) {
+        PoseHypothesis h;
+        h.world_from_cam = pose;
+        h.score = 1;
+        ambiguous.hypotheses.push_back(h);
+      }
+      localizer->AcceptRelocalization(ambiguous, localizer->state().steps);
+      ASSERT_EQ(localizer->state().candidates.size(), 2u);
+    }
+    int wrong_ok = 0, taken = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      wrong_ok += r.status == TrackStatus::kOk && !run.Right(r.world_from_cam, i);
+      taken += r.status != TrackStatus::kLost;
+      if (doubted && r.status == TrackStatus::kDegraded) {
+        EXPECT_NE(r.reason.find("unverified: the belief picked it"), std::string::npos);
+      }
+    }
+    if (doubted) {
+      EXPECT_EQ(wrong_ok, 0) << "a copy the belief picked was reported OK";
+      EXPECT_EQ(taken, static_cast<int>(run.size())) << "the track goes on from the pose it took, not OK";
+    } else {
+      EXPECT_GE(wrong_ok, 5) << "the given copy was not tracked OK: the test shows nothing";
     }
   }
 }
