@@ -328,20 +328,24 @@ class Bench:
                 after = [by_index[i] for i in range(k + 1, end + 1) if i in by_index]
                 not_ok = next((i + 1 for i, f in enumerate(after) if f['status'] != 'OK'), None)
                 right = next((i + 1 for i, f in enumerate(after) if f['status'] == 'OK' and f.get('success')), None)
+                # Right (within the bound, not LOST) whatever the status: the pose found again
+                # where the view never lets the image alone fix it well enough for OK.
+                found = next((i + 1 for i, f in enumerate(after) if f.get('success')), None)
                 row['kidnaps'].append({'after_frame': k, 'to_position': m, 'frames_to_not_ok': not_ok,
-                                       'frames_to_right': right,
+                                       'frames_to_right': right, 'frames_to_found': found,
                                        'wrong_ok': sum(f['status'] == 'OK' and not f.get('success') for f in after)})
             rows.append(row)
-        lines = ['   %-14s %-8s %12s %12s %8s' % ('site', 'kidnap', 'to not-OK', 'to right OK', 'wrong-OK')]
+        lines = ['   %-14s %-8s %12s %12s %12s %8s' % ('site', 'kidnap', 'to not-OK', 'to right OK', 'to right',
+                                                         'wrong-OK')]
         fmt = lambda v: '-' if v is None else str(v)
         for r in rows:
             if 'error' in r:
                 lines.append('   %-14s no report (%s)' % (r['site'], r['error']))
                 continue
             for k in r['kidnaps']:
-                lines.append('   %-14s %-8s %12s %12s %8d' % (r['site'], '%d:%d' % (k['after_frame'], k['to_position']),
-                                                             fmt(k['frames_to_not_ok']), fmt(k['frames_to_right']),
-                                                             k['wrong_ok']))
+                lines.append('   %-14s %-8s %12s %12s %12s %8d' % (
+                    r['site'], '%d:%d' % (k['after_frame'], k['to_position']), fmt(k['frames_to_not_ok']),
+                    fmt(k['frames_to_right']), fmt(k['frames_to_found']), k['wrong_ok']))
         ks = [k for r in rows if 'error' not in r for k in r['kidnaps']]
         within = lambda key, n: sum(1 for k in ks if k[key] is not None and k[key] <= n)
         lines.append('   all: %d kidnaps; not OK within 1 frame: %d; OK and right again within 10 frames: %d, '
@@ -350,6 +354,11 @@ class Bench:
                          sum(1 for k in ks if k['frames_to_right'] is not None and k['frames_to_right'] > 10),
                          sum(1 for k in ks if k['frames_to_right'] is None),
                          sum(r['wrong_ok'] for r in rows if 'error' not in r)))
+        lines.append('   right again whatever the status (within 5 cm / 1 deg, not LOST) within 10 frames: %d, '
+                     'later: %d, never: %d' % (
+                         within('frames_to_found', 10),
+                         sum(1 for k in ks if k['frames_to_found'] is not None and k['frames_to_found'] > 10),
+                         sum(1 for k in ks if k['frames_to_found'] is None)))
         lines.append('   %d frames per run, odometry 75 %%, kidnaps after frame K to path position M (K:M); counts are '
                      'frames after K (1 = the first frame after the carry); "-" = not within the run' % frames)
         self.write('i', {'runs': rows}, lines)
