@@ -23,7 +23,8 @@ built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on
   i  kidnaps: every site, odometry 75 %, carried unseen after frame 25 to
      path position 50 and after frame 55 to position 10 (80 frames). Per
      kidnap: frames until the status is no longer OK (1 = the first frame
-     after the carry) and until it is OK and right again; wrong-OK frames.
+     after the carry), until it is OK and right again, and until it is right
+     again whatever the status (not LOST); wrong-OK frames.
 
 Every run's sequence, report and log stay in DIR; each section also writes
 DIR/<section>.txt (the table) and DIR/<section>.json.
