@@ -3,14 +3,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/base/format.h"
+
 namespace ulysse {
 
 namespace {
 void Append(std::string* out, const char* format, double a, double b = 0) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, format, a, b);
   if (!out->empty()) *out += "  ";
-  *out += buf;
+  *out += Format(format, a, b);
 }
 }  // namespace
 

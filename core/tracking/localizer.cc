@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <numeric>
 #include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/format.h"
 #include "core/base/stopwatch.h"
 #include "core/features/frame_segments.h"
 #include "core/tracking/detection_bands.h"
@@ -49,12 +49,6 @@ constexpr double kUnverifiedRivalRatio = 0.5;
 
 using Clock = SteadyClock;
 double MsSince(Clock::time_point t) { return MillisecondsSince(t); }
-
-std::string Format(const char* fmt, double a, double b = 0, double c = 0, double d = 0) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
-  return buf;
-}
 
 // Gray 8-bit view of any common image type; empty when the type is unusable.
 cv::Mat ToGray8(const cv::Mat& image) {

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 
+#include "core/base/format.h"
 #include "core/base/stopwatch.h"
 #include "core/estimators/p3l.h"
 #include "core/scene/visibility.h"
@@ -46,12 +46,6 @@ Matrix3 LevelAtHeadingZero(const Vector3& up_in) {
 
 Matrix3 WorldFromLevel(const Vector3& up, double heading_deg) {
   return AxisAngle(up.normalized(), -Deg2Rad(heading_deg)) * LevelAtHeadingZero(up);
-}
-
-std::string Fmt(const char* fmt, double a, double b = 0, double c = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
-  return buf;
 }
 
 }  // namespace
@@ -627,19 +621,20 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
   const double sr = sigma_of.RotationSigmaDeg(result.covariance);
   std::string why;
   bool only_imprecise = false;  // the fit passes every check but the sigma's
-  if (best.matches < options_.min_matches) why = Fmt("%.0f matches (need %.0f)", best.matches, options_.min_matches);
+  if (best.matches < options_.min_matches)
+    why = Format("%.0f matches (need %.0f)", best.matches, options_.min_matches);
   else if (best.mean_error_px > options_.max_error_px)
-    why = Fmt("mean error %.2f px (OK needs <= %.2f)", best.mean_error_px, options_.max_error_px);
+    why = Format("mean error %.2f px (OK needs <= %.2f)", best.mean_error_px, options_.max_error_px);
   else if (explained < options_.min_support_ratio)
-    why = Fmt("the model explains %.0f%% of its visible length (OK needs %.0f%%)", 100 * explained,
-              100 * options_.min_support_ratio);
+    why = Format("the model explains %.0f%% of its visible length (OK needs %.0f%%)", 100 * explained,
+                 100 * options_.min_support_ratio);
   else if (!best_m4.summary.covariance_valid || sp > config_.integrity.max_position_sigma_m ||
            sr > config_.integrity.max_rotation_sigma_deg) {
-    why = Fmt("uncertain: sigma %.3f m, %.2f deg", sp, sr);
+    why = Format("uncertain: sigma %.3f m, %.2f deg", sp, sr);
     only_imprecise = best.coverage >= config_.integrity.min_coverage_ok;
   }
   else if (best.coverage < config_.integrity.min_coverage_ok)
-    why = Fmt("%.0f%% of the visible edges matched", 100 * best.coverage);
+    why = Format("%.0f%% of the visible edges matched", 100 * best.coverage);
   // No odometry vets this pose: it must stay put without any of its doubtful
   // matches, and without any pair of those that pull it most.
   const bool rival_alike = ratio >= options_.ambiguity_ratio;
@@ -663,30 +658,30 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
                                  sep.pair_out_shift_deg}}) {
       if (!r.exceeds) continue;
       why = std::string("the pose rests on ") + r.without +
-            Fmt(": without them it moves %.3f m, %.2f deg (OK needs <= %.3f m", r.m, r.deg,
-                separation.max_twin_shift_m) +
-            Fmt(", %.2f deg)", separation.max_twin_shift_deg);
+            Format(": without them it moves %.3f m, %.2f deg (OK needs <= %.3f m", r.m, r.deg,
+                   separation.max_twin_shift_m) +
+            Format(", %.2f deg)", separation.max_twin_shift_deg);
       break;
     }
     if (why.empty() && sep.TwinsUnchecked(separation)) why = TwinsUncheckedReason(sep, separation);
   }
   if (rival_alike) {
     result.status = RelocalizeStatus::kAmbiguous;
-    result.reason += Fmt("%.0f distinct poses explain the image alike: the second %.2f m away explains %.0f%%",
-                         static_cast<double>(std::count_if(distinct.begin(), distinct.end(),
-                                                           [&](auto* d) {
-                                                             return d->first.score >=
-                                                                    options_.ambiguity_ratio * best.score;
-                                                           })),
-                         PositionDistance(distinct[1]->first.world_from_cam, best.world_from_cam), 100 * ratio) +
+    result.reason += Format("%.0f distinct poses explain the image alike: the second %.2f m away explains %.0f%%",
+                            static_cast<double>(std::count_if(distinct.begin(), distinct.end(),
+                                                              [&](auto* d) {
+                                                                return d->first.score >=
+                                                                       options_.ambiguity_ratio * best.score;
+                                                              })),
+                            PositionDistance(distinct[1]->first.world_from_cam, best.world_from_cam), 100 * ratio) +
                      " of the best's score";
     if (!why.empty()) result.reason += "; and the best: " + why;
   } else if (symmetric_alike) {
     result.status = RelocalizeStatus::kAmbiguous;
-    result.reason += Fmt("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its score",
-                         PositionDistance(symmetric_copy->world_from_cam, best.world_from_cam),
-                         RotationDistanceDeg(symmetric_copy->world_from_cam, best.world_from_cam),
-                         100 * symmetric_ratio);
+    result.reason += Format("a symmetric copy of the best %.2f m and %.0f deg away explains %.0f%% of its score",
+                            PositionDistance(symmetric_copy->world_from_cam, best.world_from_cam),
+                            RotationDistanceDeg(symmetric_copy->world_from_cam, best.world_from_cam),
+                            100 * symmetric_ratio);
     if (!why.empty()) result.reason += "; and the best: " + why;
     bool listed = false;
     for (const PoseHypothesis& h : result.hypotheses) {
@@ -705,8 +700,8 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     result.only_imprecise = only_imprecise;
   } else {
     result.status = RelocalizeStatus::kOk;
-    result.reason += Fmt("%.0f matches, %.0f%% of the visible length explained, runner-up at %.0f%%",
-                         best.matches, 100 * explained, 100 * ratio);
+    result.reason += Format("%.0f matches, %.0f%% of the visible length explained, runner-up at %.0f%%",
+                            best.matches, 100 * explained, 100 * ratio);
   }
   result.time_ms = MsSince(t0);
   return result;

@@ -145,7 +145,9 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
     for (size_t i = 0; i < run.size(); ++i) {
       const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
       SCOPED_TRACE(Describe(r, i));
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
       if (r.status == TrackStatus::kLost) {
         ++lost;
         continue;
