@@ -971,13 +971,20 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       rivals.push_back({std::move(e), nu_r});
     };
     add_rival(std::move(other));
+    // While the pose is under test (unverified, doubted), its rivals are
+    // refined without the gradient test: that test holds an edge to the
+    // polarity of its match at the previous step, the estimate's, which a
+    // copy seen from the other end of an aisle reverses (a wrong copy passed
+    // as told apart, its truth at 43 % of its support, and was OK 10 m off).
+    M4RefineOptions rival_m4 = m4;
+    if (state_.unverified_remaining > 0 || doubted) rival_m4.match.check_gradient = false;
     if (m3_ran && m3.runner_up && m3.runner_up_votes * 2 >= m3.peak_votes) {
       ++fig.rivals_checked;
-      add_rival(run_m4(*m3.runner_up, m4));
+      add_rival(run_m4(*m3.runner_up, rival_m4));
     }
     for (const Rigid3& start : symmetric_starts(chosen)) {
       ++fig.rivals_checked;
-      add_rival(run_m4(start, m4));
+      add_rival(run_m4(start, rival_m4));
     }
   }
   // A rival that the prediction accepts and that explains more of the image
