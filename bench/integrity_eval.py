@@ -349,17 +349,16 @@ class Bench:
                     fmt(k['frames_to_right']), fmt(k['frames_to_found']), k['wrong_ok']))
         ks = [k for r in rows if 'error' not in r for k in r['kidnaps']]
         within = lambda key, n: sum(1 for k in ks if k[key] is not None and k[key] <= n)
+
+        def within_later_never(key):
+            return (within(key, 10), sum(1 for k in ks if k[key] is not None and k[key] > 10),
+                    sum(1 for k in ks if k[key] is None))
         lines.append('   all: %d kidnaps; not OK within 1 frame: %d; OK and right again within 10 frames: %d, '
                      'later: %d, never: %d; wrong-OK frames over the runs: %d' % (
-                         len(ks), within('frames_to_not_ok', 1), within('frames_to_right', 10),
-                         sum(1 for k in ks if k['frames_to_right'] is not None and k['frames_to_right'] > 10),
-                         sum(1 for k in ks if k['frames_to_right'] is None),
+                         len(ks), within('frames_to_not_ok', 1), *within_later_never('frames_to_right'),
                          sum(r['wrong_ok'] for r in rows if 'error' not in r)))
         lines.append('   right again whatever the status (within 5 cm / 1 deg, not LOST) within 10 frames: %d, '
-                     'later: %d, never: %d' % (
-                         within('frames_to_found', 10),
-                         sum(1 for k in ks if k['frames_to_found'] is not None and k['frames_to_found'] > 10),
-                         sum(1 for k in ks if k['frames_to_found'] is None)))
+                     'later: %d, never: %d' % within_later_never('frames_to_found'))
         lines.append('   %d frames per run, odometry 75 %%, kidnaps after frame K to path position M (K:M); counts are '
                      'frames after K (1 = the first frame after the carry); "-" = not within the run' % frames)
         self.write('i', {'runs': rows}, lines)

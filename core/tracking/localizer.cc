@@ -766,7 +766,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // expects: 2.4 m off, OK). The track goes on from it, but it is OK only
   // once the images tell it from its symmetric copies.
   const bool belief_picks = icfg.enabled && state_.candidates.size() > 1;
-  const bool doubted = belief_picks || state_.doubted_remaining > 0;
+  // The pose is under test: its symmetric copies are its rivals even where
+  // the prediction excludes them, refined alike (below).
+  const bool under_test = state_.unverified_remaining > 0 || belief_picks || state_.doubted_remaining > 0;
 
   // --- M4 from the prediction, M3 when that fails ------------------------
   M4RefineOptions m4 = MakeM4RefineOptions(cfg, init, planar, motion_.up, widen);
@@ -802,7 +804,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     for (const StructureSymmetry& sym : symmetries_) {
       for (const Rigid3& S : sym.Moves()) {
         const Rigid3 start = S * est;
-        if (state_.unverified_remaining == 0 && !doubted && filter_.Innovation(start, cov) > gate) continue;
+        if (!under_test && filter_.Innovation(start, cov) > gate) continue;
         starts.push_back(start);
       }
     }
@@ -977,7 +979,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // copy seen from the other end of an aisle reverses (a wrong copy passed
     // as told apart, its truth at 43 % of its support, and was OK 10 m off).
     M4RefineOptions rival_m4 = m4;
-    if (state_.unverified_remaining > 0 || doubted) rival_m4.match.check_gradient = false;
+    if (under_test) rival_m4.match.check_gradient = false;
     if (m3_ran && m3.runner_up && m3.runner_up_votes * 2 >= m3.peak_votes) {
       ++fig.rivals_checked;
       add_rival(run_m4(*m3.runner_up, rival_m4));
