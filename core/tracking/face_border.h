@@ -4,7 +4,7 @@
 // that face the camera all lie on one side of it (VisibleEdge::face_side), its
 // image is the outermost of the parallel lines there: of two candidates that
 // run parallel and close, the one nearer the faces lies inside a face and is
-// refused for that edge. Optionally (refuse_bands, off by default), a line
+// refused for that edge. With refuse_bands (on by default), a line
 // that bounds a thin band lying inside one of the edge's faces (paint, tape, a
 // groove: two parallel lines whose gradients point opposite ways) is not the
 // edge's own either, unless the band's other side is another edge's (a door
@@ -24,11 +24,14 @@ struct FaceBorderOptions {
   double min_overlap_fraction = 0.5;  // along the two, of the shorter one's length
   // Refuse the sides of thin bands (FindBandPartners; the gap, angle and
   // overlap limits above). An edge whose border is not seen, with a stripe
-  // beside it, is then left unmatched. Off by default: measured on painted
-  // runs it removed wrong-OK frames on the seeds it was designed on and added
-  // others on new seeds (bench/README.md, "thin bands"): the matches it
-  // takes away let some runs settle on a wrong pose.
-  bool refuse_bands = false;
+  // beside it, is then left unmatched (a door as grey as its wall, a stripe
+  // inside it: the stripe's two sides were its only candidates). On by
+  // default since 2026-12-22: on eight seed sets of g (38400 frames) it
+  // gave 0 wrong-OK frames as off did and more successful frames on six of
+  // them (bench/README.md, "thin bands, again"); when first tried (12-17),
+  // before the twin and separation checks, it added wrong-OK frames on new
+  // seeds, which those checks now stop.
+  bool refuse_bands = true;
   // A band's two sides part the same surfaces (a stripe on a face): their
   // gradient magnitudes agree within this ratio. A border with a print line of
   // another contrast inside it is no band.

@@ -100,7 +100,7 @@ TEST(FaceBorder, M4MatchesTheBorderNotTheCloserStripe) {
   EXPECT_EQ(plain[0].segment_index, 1);
 }
 
-// The band rule is off by default (face_border.h); these tests switch it on.
+// The band rule is on by default (face_border.h); these tests say so.
 FaceBorderOptions WithBands() {
   FaceBorderOptions o;
   o.refuse_bands = true;
@@ -115,7 +115,7 @@ M4MatchOptions M4WithBands() {
 
 TEST(FaceBorder, TheTwoSidesOfAThinBandPairAndABorderBesideItStaysFree) {
   const FaceBorderOptions o = WithBands();
-  EXPECT_TRUE(FindBandPartners({Seg({100, 200}, {300, 200}, kDown)}, FaceBorderOptions{}).empty());  // off by default
+  EXPECT_TRUE(FaceBorderOptions{}.refuse_bands);  // on by default
   // A border at y = 200 (the face below it is brighter), a dark stripe inside
   // the face 3 to 5 px below it, and, far off, a lone line.
   const std::vector<Segment> s = {Seg({100, 200}, {300, 200}, kDown),    // 0: border

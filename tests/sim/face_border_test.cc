@@ -86,7 +86,10 @@ TEST(FaceBorderOnSites, StripesInsideTheFacesAreNotMatchedForTheirBorders) {
 // A pose fitted partly to lines that a parallel line beside could stand for
 // (a border and its paint) is OK only if it stays put without them: frames
 // whose pose moves more than the bound are not OK, and fewer wrong poses are
-// reported OK than without the check.
+// reported OK than without the check. The check must hold where the band
+// rule misses a stripe (its far side unseen), so it is judged here with that
+// rule off; with it on (the default) this run has no wrong OK pose even
+// without the check.
 TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
   sim::RunOptions options;
   options.frames = 10;
@@ -129,7 +132,11 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
     });
     return c;
   };
+  TrackerConfig defaults;
+  defaults.integrity.max_twin_shift_m = 0;
+  EXPECT_EQ(track(defaults).wrong_ok, 0) << "the band rule alone";
   TrackerConfig config;
+  config.face_border.refuse_bands = false;
   const Count with = track(config);
   config.integrity.max_twin_shift_m = 0;
   const Count without = track(config);

@@ -517,12 +517,19 @@ TEST(GlobalLocalization, ACandidateThatLeadsEveryFrameIsAdoptedWhenNoneWasLeftOu
   options.frames = 8;
   options.seed = 18;
   const SimulatedRun run("corridor", options);
-  // The search's own hypotheses on the first frame: the truth first, three
-  // wrong poses along the corridor at 61-68 % of its score (and 73-76 % of its
-  // support: 4 times its evidence would take 5 frames), then weaker ones.
+  // The search's own hypotheses on the first frame: the truth first, wrong
+  // poses along the corridor at 60-68 % of its score (the three strongest at
+  // 62-68 %: 4 times the truth's evidence over them would take 5 frames), then
+  // weaker ones. The set is made complete by weakening all but the first 4
+  // below the share a candidate needs (with the band rule the search finds
+  // five at 60-68 %, which is itself a set cut short).
   RelocalizeResult answer = run.MakeLocalizer()->Relocalize(run.Image(0));
   ASSERT_GE(answer.hypotheses.size(), 5u);
   ASSERT_TRUE(run.Right(answer.hypotheses.front().world_from_cam, 0));
+  for (size_t i = 1; i < 4; ++i) ASSERT_FALSE(run.Right(answer.hypotheses[i].world_from_cam, 0));
+  for (size_t i = 4; i < answer.hypotheses.size(); ++i) {
+    answer.hypotheses[i].score = std::min(answer.hypotheses[i].score, 0.5 * answer.hypotheses.front().score);
+  }
   answer.status = RelocalizeStatus::kAmbiguous;
   for (const bool cut_short : {false, true}) {
     SCOPED_TRACE(cut_short ? "a set cut short" : "a complete set");
