@@ -517,12 +517,10 @@ TEST(GlobalLocalization, ACandidateThatLeadsEveryFrameIsAdoptedWhenNoneWasLeftOu
   options.frames = 8;
   options.seed = 18;
   const SimulatedRun run("corridor", options);
-  // The search's own hypotheses on the first frame: the truth first, wrong
-  // poses along the corridor at 60-68 % of its score (the three strongest at
-  // 62-68 %: 4 times the truth's evidence over them would take 5 frames), then
-  // weaker ones. The set is made complete by weakening all but the first 4
-  // below the share a candidate needs (with the band rule the search finds
-  // five at 60-68 %, which is itself a set cut short).
+  // The search's own hypotheses on the first frame: the truth first, then
+  // wrong poses along the corridor, five of them at 60-68 % of its score
+  // (already a set cut short). The set is made complete by weakening all but
+  // the first 4 below the share a candidate needs.
   RelocalizeResult answer = run.MakeLocalizer()->Relocalize(run.Image(0));
   ASSERT_GE(answer.hypotheses.size(), 5u);
   ASSERT_TRUE(run.Right(answer.hypotheses.front().world_from_cam, 0));
