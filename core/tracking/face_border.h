@@ -26,11 +26,12 @@ struct FaceBorderOptions {
   // overlap limits above). An edge whose border is not seen, with a stripe
   // beside it, is then left unmatched (a door as grey as its wall, a stripe
   // inside it: the stripe's two sides were its only candidates). On by
-  // default since 2026-12-22: on eight seed sets of g (38400 frames) it
-  // gave 0 wrong-OK frames as off did and more successful frames on six of
-  // them (bench/README.md, "thin bands, again"); when first tried (12-17),
-  // before the twin and separation checks, it added wrong-OK frames on new
-  // seeds, which those checks now stop.
+  // default since 2026-12-22: on nine seed sets of g (43200 frames) it gave
+  // 0 wrong-OK frames as off did and 74 more successful frames, though not
+  // on every set (fewer on two, among them the set rendered after the
+  // choice; bench/README.md, "thin bands, again"); when first tried
+  // (12-17), before the twin and separation checks, it added wrong-OK
+  // frames on new seeds, which those checks now stop.
   bool refuse_bands = true;
   // A band's two sides part the same surfaces (a stripe on a face): their
   // gradient magnitudes agree within this ratio. A border with a print line of
