@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "core/base/statistics.h"
 #include "core/estimators/line_pose.h"
 #include "core/estimators/synthetic_lines.h"
 
@@ -52,15 +53,6 @@ BENCHMARK(BM_LinePose)
     ->ArgNames({"N", "analytic"})
     ->Unit(benchmark::kMicrosecond);
 
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
-}
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
 
 void NoiseSweep() {
   std::printf("M2 noise sweep: N = 20 lines, 500 trials per level, start = truth moved by 3 deg "

@@ -45,6 +45,7 @@
 
 #include "bench/frame_bench_flags.h"
 #include "core/base/error.h"
+#include "core/base/statistics.h"
 #include "core/features/detection_scratch.h"
 #include "core/features/detector.h"
 #include "core/features/frame_segments.h"
@@ -136,13 +137,6 @@ std::vector<Segment> DetectLikeStep(const SegmentDetector& detector, const Camer
   std::vector<Segment> segments;
   DetectFrameSegments(detector, camera, gray, scratch, &segments);
   return segments;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
-  return v[i];
 }
 
 void BM_Detect(benchmark::State& state) {

@@ -39,6 +39,7 @@
 #include <visp3/me/vpMe.h>
 
 #include "core/base/error.h"
+#include "core/base/statistics.h"
 #include "core/io/sequence.h"
 #include "core/tracking/localizer.h"
 #include "core/tracking/tracker_config.h"
@@ -75,35 +76,6 @@ struct RunSummary {
   double obj_mean = 0;                         // box-in-camera translation error, m
   double ms_median = 0, ms_p95 = 0;
 };
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const size_t j = std::min(v.size() - 1, i + 1);
-  return v[i] + (pos - i) * (v[j] - v[i]);
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / v.size();
-}
-
-// The ground-truth pose of nearest timestamp within 1 ms (as `ulysse track`).
-const StampedPose* Nearest(const std::vector<StampedPose>& poses, double t) {
-  const StampedPose* best = nullptr;
-  double best_dt = 1e-3;
-  for (const StampedPose& p : poses) {
-    const double dt = std::abs(p.timestamp - t);
-    if (dt <= best_dt) {
-      best_dt = dt;
-      best = &p;
-    }
-  }
-  return best;
-}
 
 vpHomogeneousMatrix ToVisp(const Rigid3& cam_from_world) {
   const Matrix3 R = cam_from_world.RotationMatrix();
@@ -236,7 +208,7 @@ RunSummary Score(const std::string& name, int stride, const Sequence& seq, const
     const FrameOutcome& f = frames[k];
     ms.push_back(f.ms);
     s.failed += f.failed;
-    const StampedPose* gt = Nearest(seq.groundtruth, seq.frames[indices[k]].timestamp);
+    const StampedPose* gt = FindNearestPose(seq.groundtruth, seq.frames[indices[k]].timestamp);
     bool ok = false;
     if (gt && f.world_from_cam.IsFinite()) {
       // The metrics of `ulysse track` / `ulysse eval`.

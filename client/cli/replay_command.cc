@@ -26,6 +26,7 @@
 #include "client/cli/commands.h"
 #include "client/cli/service_util.h"
 #include "core/base/error.h"
+#include "core/base/statistics.h"
 
 namespace ulysse::cli {
 namespace {
@@ -101,13 +102,6 @@ struct RobotReport {
   int64_t unprocessed_run = 0, longest_unprocessed_run = 0;
   ServerTimes server;
 };
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
-  return v[i];
-}
 
 // Frame k of the ping-pong replay: 0 1 .. n-1 n-2 .. 1 0 1 ..
 size_t PingPong(int64_t k, size_t n) {

@@ -28,10 +28,8 @@ v1::Correspondences FromCorrespondenceList(const std::vector<Correspondence>& li
 }
 
 std::optional<Rigid3> At(const std::vector<StampedPose>& poses, double t) {
-  for (const StampedPose& p : poses) {
-    if (std::abs(p.timestamp - t) < 1e-3) return p.pose;
-  }
-  return std::nullopt;
+  const StampedPose* p = FindNearestPose(poses, t);
+  return p ? std::optional<Rigid3>(p->pose) : std::nullopt;
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "client/cli/result_json.h"
 #include "client/cli/commands.h"
 #include "core/base/error.h"
+#include "core/base/statistics.h"
 #include "core/estimators/correspondence_matches.h"
 #include "core/estimators/initial_pose.h"
 #include "core/io/sequence.h"
@@ -46,38 +47,6 @@ struct TrackOptions {
   bool quiet = false;
   std::string init = "auto";
 };
-
-const StampedPose* Nearest(const std::vector<StampedPose>& poses, double t, double tol = 1e-3) {
-  const StampedPose* best = nullptr;
-  double best_dt = tol;
-  for (const StampedPose& p : poses) {
-    const double dt = std::abs(p.timestamp - t);
-    if (dt <= best_dt) {
-      best_dt = dt;
-      best = &p;
-    }
-  }
-  return best;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const size_t j = std::min(v.size() - 1, i + 1);
-  return v[i] + (pos - i) * (v[j] - v[i]);
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / v.size();
-}
-
-double Max(const std::vector<double>& v) {
-  return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
-}
 
 std::string Bar(int done, int total) {
   const int width = 30;
@@ -181,7 +150,7 @@ int RunTrack(const TrackOptions& o) {
     const FrameRef& frame = seq.frames[indices[k]];
     cv::Mat image = cv::imread(frame.path.string(), cv::IMREAD_GRAYSCALE);  // empty: LOST, goes on
     Odometry odometry = Odometry::None();
-    const StampedPose* odom = use_odometry ? Nearest(seq.odometry, frame.timestamp) : nullptr;
+    const StampedPose* odom = use_odometry ? FindNearestPose(seq.odometry, frame.timestamp) : nullptr;
     if (odom) odometry = Odometry::Absolute(odom->pose);
     const StepResult r = localizer.Step(image, odometry, frame.timestamp);
     counts[static_cast<int>(r.status)]++;
@@ -198,7 +167,7 @@ int RunTrack(const TrackOptions& o) {
 
     std::optional<double> te, re, oe;
     bool ok_frame = false;
-    if (const StampedPose* gt = has_gt ? Nearest(seq.groundtruth, frame.timestamp) : nullptr) {
+    if (const StampedPose* gt = has_gt ? FindNearestPose(seq.groundtruth, frame.timestamp) : nullptr) {
       gt_track.push_back(gt->pose.translation);
       te = PositionDistance(r.world_from_cam, gt->pose);
       re = RotationDistanceDeg(r.world_from_cam, gt->pose);

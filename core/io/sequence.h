@@ -55,6 +55,10 @@ Sequence LoadSequence(const std::filesystem::path& directory_or_manifest);
 Camera LoadCamera(const std::filesystem::path& path);  // OpenCV YAML or ROS camera_info
 void SaveCamera(const Camera& camera, const std::filesystem::path& path);  // OpenCV YAML
 std::vector<StampedPose> ReadTum(const std::filesystem::path& path);
+// The pose of `poses` whose timestamp is nearest `timestamp`, if within
+// `tolerance_s` (a frame's ground truth or odometry); nullptr otherwise.
+const StampedPose* FindNearestPose(const std::vector<StampedPose>& poses, double timestamp,
+                                   double tolerance_s = 1e-3);
 void WriteTum(const std::vector<StampedPose>& poses, const std::filesystem::path& path);
 // Paths in the list are relative to `base_directory` (empty: the list's own
 // directory); every image must exist.

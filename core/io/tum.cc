@@ -39,6 +39,20 @@ std::vector<StampedPose> ReadTum(const std::filesystem::path& path) {
   return poses;
 }
 
+const StampedPose* FindNearestPose(const std::vector<StampedPose>& poses, double timestamp,
+                                   double tolerance_s) {
+  const StampedPose* best = nullptr;
+  double best_dt = tolerance_s;
+  for (const StampedPose& p : poses) {
+    const double dt = std::abs(p.timestamp - timestamp);
+    if (dt <= best_dt) {
+      best_dt = dt;
+      best = &p;
+    }
+  }
+  return best;
+}
+
 void WriteTum(const std::vector<StampedPose>& poses, const std::filesystem::path& path) {
   std::ofstream out(path);
   if (!out) throw Error(path.string() + ": cannot write file");

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "core/base/statistics.h"
 #include "core/estimators/correspondence_matches.h"
 #include "core/estimators/initial_pose.h"
 #include "core/io/sequence.h"
@@ -26,11 +27,6 @@ namespace fs = std::filesystem;
 struct Errors {
   double position_mm = 0, rotation_deg = 0, object_mm = 0;
 };
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 void CheckEdges(int num_edges, double max_mm, double max_deg) {
   const fs::path dir = fs::path(ULYSSE_SHARED_DATA_DIR) / "teabox-blender";

@@ -96,5 +96,18 @@ TEST_F(TumTest, EmptyFileIsAnEmptyTrajectory) {
   EXPECT_TRUE(ReadTum(Write("e.txt", "# nothing yet\n")).empty());
 }
 
+TEST(FindNearestPose, TakesTheNearestStampWithinTheTolerance) {
+  std::vector<StampedPose> poses(3);
+  poses[0].timestamp = 1.0;
+  poses[1].timestamp = 1.0015;  // out of order, as files may be
+  poses[2].timestamp = 0.9996;
+  EXPECT_EQ(FindNearestPose(poses, 1.0), &poses[0]);
+  EXPECT_EQ(FindNearestPose(poses, 0.9995), &poses[2]);
+  EXPECT_EQ(FindNearestPose(poses, 1.0012), &poses[1]);
+  EXPECT_EQ(FindNearestPose(poses, 1.0030), nullptr);                // 1.5 ms from the nearest
+  EXPECT_EQ(FindNearestPose(poses, 1.0030, 0.002), &poses[1]);        // a wider tolerance
+  EXPECT_EQ(FindNearestPose({}, 1.0), nullptr);
+}
+
 }  // namespace
 }  // namespace ulysse
