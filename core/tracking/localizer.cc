@@ -473,6 +473,37 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     return finish();
   };
 
+  // Too few of the model's edges in view to fix the pose, and those few
+  // where the belief puts them: dead reckoning, not LOST (CoastOptions).
+  // `seen`: the model edges the prediction puts in view, and those matched.
+  auto coast = [&](const std::pair<int, int>& seen, const std::string& why) {
+    const CoastOptions& co = cfg.coast;
+    const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
+                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 &&
+                             (state_.previous_fused || state_.coasted_frames > 0);
+    const bool view_agrees = seen.first < co.max_visible_edges && seen.second >= co.min_matched_fraction * seen.first;
+    if (init || !from_odometry || !belief_held || !view_agrees || state_.coasted_frames >= co.max_frames ||
+        filter_.PositionSigma() > co.max_position_sigma_m) {
+      return false;
+    }
+    ++state_.coasted_frames;
+    state_.status = TrackStatus::kDegraded;
+    leave_unfused();
+    result.status = TrackStatus::kDegraded;
+    result.path = "odometry";
+    result.world_from_cam = predicted;
+    result.attitude = AttitudeFromCamFromWorld(predicted.Inverse());
+    result.covariance = filter_.state().covariance;
+    result.visible_edges = seen.first;
+    result.matched.clear();
+    result.integrity.position_sigma_m = filter_.PositionSigma();
+    result.integrity.rotation_sigma_deg = filter_.RotationSigmaDeg();
+    result.reason = Format("on the odometry alone (frame %.0f of at most %.0f): %.0f model edges in view, ",
+                           state_.coasted_frames, co.max_frames, seen.first) +
+                    why;
+    return true;
+  };
+
   // --- Input checks -----------------------------------------------------
   if (auto why = Check()) return lost(*why);
   if (!state_.initialized && !state_.global_pending) {
@@ -516,8 +547,16 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   result.times.detect_ms = MsSince(t_detect);
   if (banded && evidence.segments.size() < 3) detect_everywhere();
   if (evidence.segments.size() < 3) {
-    return lost("only " + std::to_string(evidence.segments.size()) +
-                " segments detected (blank or featureless image?)");
+    const std::string why =
+        "only " + std::to_string(evidence.segments.size()) + " segments detected (blank or featureless image?)";
+    // A blank wall where the belief puts one: what M4 from the prediction
+    // sees decides dead reckoning, as for any view with too few edges.
+    if (!init && from_odometry) {
+      const M4Outcome e = RefineM4(evidence, predicted, MakeM4RefineOptions(cfg, init, planar, motion_.up, widen));
+      result.times.m4_ms = e.time_ms;
+      if (coast({e.visible, e.valid ? static_cast<int>(e.matches.size()) : e.failed_matches}, why)) return finish();
+    }
+    return lost(why);
   }
   for (const MatchedEdge& m : state_.matched) evidence.previous[m.edge_id] = m.segment;
 
@@ -906,36 +945,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 
   if (verdict.status == TrackStatus::kLost) {
     const std::string why = verdict.reason.empty() ? "no consistent pose" : verdict.reason;
-    // Too few of the model's edges in view to fix the pose, and those few
-    // where the belief puts them: dead reckoning, not LOST (CoastOptions).
-    const CoastOptions& co = cfg.coast;
-    const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
-                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 &&
-                             (state_.previous_fused || state_.coasted_frames > 0);
-    const bool view_agrees = at_prediction && at_prediction->first < co.max_visible_edges &&
-                             at_prediction->second >= co.min_matched_fraction * at_prediction->first;
     // No fix: M4 found no pose, or one of a few matches fitted too poorly to be tracked.
     const bool no_fix = !chosen.valid || (static_cast<int>(chosen.matches.size()) < cfg.status.min_matches_ok &&
                                           chosen.summary.mean_error_px > cfg.status.max_error_tracked_px);
-    if (!init && from_odometry && no_fix && belief_held && view_agrees &&
-        state_.coasted_frames < co.max_frames && filter_.PositionSigma() <= co.max_position_sigma_m) {
-      ++state_.coasted_frames;
-      state_.status = TrackStatus::kDegraded;
-      leave_unfused();
-      result.status = TrackStatus::kDegraded;
-      result.path = "odometry";
-      result.world_from_cam = predicted;
-      result.attitude = AttitudeFromCamFromWorld(predicted.Inverse());
-      result.covariance = filter_.state().covariance;
-      result.visible_edges = at_prediction->first;
-      result.matched.clear();
-      result.integrity.position_sigma_m = filter_.PositionSigma();
-      result.integrity.rotation_sigma_deg = filter_.RotationSigmaDeg();
-      result.reason = Format("on the odometry alone (frame %.0f of at most %.0f): %.0f model edges in view, ",
-                             state_.coasted_frames, co.max_frames, at_prediction->first) +
-                      why;
-      return finish();
-    }
+    if (no_fix && at_prediction && coast(*at_prediction, why)) return finish();
     set_lost(why);
     // The belief moved by the odometry is the next frame's prediction.
     after_refusal();

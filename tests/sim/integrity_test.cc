@@ -202,6 +202,46 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
   }
 }
 
+// A plain wall at arm's length (the generated airlock-530, frames 13-20):
+// the image shows 0-2 segments where the belief puts 2-5 model edges, a view
+// with too few edges like any other. Dead reckoning, right, for at most
+// coast.max_frames frames in a row, then LOST; never OK. (A black image where
+// the belief puts many edges stays LOST: LostReportsTheLastTrustedPoseAndItsAge.)
+TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
+  sim::RunOptions options;
+  options.frames = 22;
+  options.seed = 1060;
+  options.odometry_scale = 1.0;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-530", options);
+  const TrackerConfig config;
+  auto localizer = run.MakeLocalizer(config);
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  int blank = 0, coasted_blank = 0, in_a_row = 0;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    in_a_row = r.path == "odometry" ? in_a_row + 1 : 0;
+    EXPECT_LE(in_a_row, config.coast.max_frames);
+    if (r.segments >= 3) continue;
+    ++blank;
+    EXPECT_NE(r.status, TrackStatus::kOk);
+    if (r.path != "odometry") {
+      EXPECT_EQ(r.status, TrackStatus::kLost);
+      continue;
+    }
+    ++coasted_blank;
+    EXPECT_EQ(r.status, TrackStatus::kDegraded);
+    EXPECT_NE(r.reason.find("segments detected"), std::string::npos) << "the blank view is the reason";
+    EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
+    EXPECT_GT(r.integrity.position_sigma_m, 0);
+    EXPECT_TRUE(run.Right(r.world_from_cam, i));
+  }
+  EXPECT_GE(blank, 6) << "the fixture no longer faces the wall";
+  EXPECT_GE(coasted_blank, 3);
+  EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
+}
+
 // Frames refused only as too noisy while they match most of the visible
 // edges where the belief puts them (here: an error bound no fit can meet)
 // leave the belief standing: the track follows it, right, and no global

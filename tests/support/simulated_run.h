@@ -22,14 +22,17 @@ namespace ulysse::testing {
 
 class SimulatedRun {
  public:
-  // `site`: a built-in site name (data/sites/<site>).
+  // `site`: a built-in site name (data/sites/<site>), or a site directory's
+  // absolute path.
   SimulatedRun(const std::string& site, const sim::RunOptions& options) {
     static std::atomic<int> counter{0};
-    dir_ = std::filesystem::temp_directory_path() /
-           ("ulysse_run_" + site + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    const std::filesystem::path given(site);
+    const std::filesystem::path site_dir =
+        given.is_absolute() ? given : std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / site;
+    dir_ = std::filesystem::temp_directory_path() / ("ulysse_run_" + site_dir.filename().string() + "_" +
+                                                     std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::filesystem::remove_all(dir_);
-    summary_ = sim::GenerateRun(sim::LoadSite(std::filesystem::path(ULYSSE_DATA_DIR) / "sites" / site), options,
-                                dir_);
+    summary_ = sim::GenerateRun(sim::LoadSite(site_dir), options, dir_);
     sequence_ = LoadSequence(dir_);
   }
   ~SimulatedRun() { std::filesystem::remove_all(dir_); }
