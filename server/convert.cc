@@ -415,6 +415,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   out->set_confirm_remaining(s.confirm_remaining);
   out->set_unverified_remaining(s.unverified_remaining);
   out->set_doubted_remaining(s.doubted_remaining);
+  out->set_relocalized_doubted_remaining(s.relocalized_doubted_remaining);
   out->set_global_pending(s.global_pending);
   for (const StepMotion& m : s.recent_motions) {
     auto* r = out->add_recent_motions();
@@ -504,6 +505,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   state.confirm_remaining = s.confirm_remaining();
   state.unverified_remaining = s.unverified_remaining();
   state.doubted_remaining = s.doubted_remaining();
+  state.relocalized_doubted_remaining = s.relocalized_doubted_remaining();
   state.global_pending = s.global_pending();
   for (const auto& m : s.recent_motions()) {
     StepMotion sm;

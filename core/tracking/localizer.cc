@@ -197,6 +197,7 @@ void Localizer::Reset(const Rigid3& world_from_cam) {
   state_.confirm_remaining = 0;
   state_.unverified_remaining = 0;
   state_.doubted_remaining = 0;
+  state_.relocalized_doubted_remaining = 0;
   StartTrack();
   filter_.Reset(world_from_cam, ResetCovariance());
   state_.filter = filter_.state();
@@ -255,7 +256,7 @@ bool Localizer::PredictionTrusted(bool init) const {
          !init && state_.initialized && !state_.global_pending && state_.candidates.empty() &&
          filter_.state().valid && state_.previous_fused && state_.consecutive_lost == 0 &&
          state_.consecutive_unfused == 0 && state_.confirm_remaining == 0 && state_.unverified_remaining == 0 &&
-         state_.doubted_remaining == 0;
+         state_.doubted_remaining == 0 && state_.relocalized_doubted_remaining == 0;
 }
 
 std::shared_ptr<const Relocalizer> Localizer::GetRelocalizer() const {
@@ -328,6 +329,14 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   if (result.status != RelocalizeStatus::kOk || !result.world_from_cam.IsFinite()) return;
   state_.candidates.clear();
   state_.doubted_remaining = 0;  // a unique answer (an adopted candidate is unverified instead)
+  // Unique by the relocalizer's threshold, yet a copy of it under the
+  // model's symmetries explains half as much of the image or more: one image
+  // chose between them, and the odometry cannot (it moves every copy alike).
+  // The track tests it against its copies as a candidate it adopted
+  // (warehouse-539 at odometry 150 %: the half-turn copy, 4.6 m off, explained
+  // 1.67 times the truth, whose end of the aisle the model lacks; OK for 71 frames).
+  state_.relocalized_doubted_remaining =
+      config_.integrity.enabled && result.symmetric_ratio >= kUnverifiedRivalRatio ? kUnverifiedFrames : 0;
   Matrix6 cov = result.covariance;
   if (!cov.allFinite() || cov.isZero()) {
     const double sp = 0.02, sr = Deg2Rad(0.5);
@@ -807,7 +816,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const bool belief_picks = icfg.enabled && state_.candidates.size() > 1;
   // The pose is under test: its symmetric copies are its rivals even where
   // the prediction excludes them, refined alike (below).
-  const bool under_test = state_.unverified_remaining > 0 || belief_picks || state_.doubted_remaining > 0;
+  const bool under_test = state_.unverified_remaining > 0 || belief_picks || state_.doubted_remaining > 0 ||
+                          state_.relocalized_doubted_remaining > 0;
 
   // --- M4 from the prediction, M3 when that fails ------------------------
   M4RefineOptions m4 = MakeM4RefineOptions(cfg, init, planar, motion_.up, widen);
@@ -1177,6 +1187,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   verify(&state_.unverified_remaining, "chosen among ambiguous candidates");
   if (fuse && belief_picks) state_.doubted_remaining = kUnverifiedFrames;
   verify(&state_.doubted_remaining, "the belief picked it among an ambiguous global localization's candidates");
+  verify(&state_.relocalized_doubted_remaining,
+         "a global localization told it by one image from a symmetric copy explaining half as much");
   result.times.integrity_ms = MsSince(t_integrity) - (m4_ms - m4_before_rivals);
   result.times.m4_ms = m4_ms;
 

@@ -184,6 +184,11 @@ struct LocalizerState {
   // still has to tell it from its symmetric copies before it may be OK (the
   // track goes on from it meanwhile).
   int doubted_remaining = 0;
+  // After a global localization that told its pose from a symmetric copy
+  // explaining at least half as much of that one image: frames whose image
+  // still has to tell them apart before it may be OK (a partial model whose
+  // missing end mimics the modelled one favours the wrong copy).
+  int relocalized_doubted_remaining = 0;
   bool global_pending = false;          // no pose: localize from the image (init global)
   std::deque<StepMotion> recent_motions;  // the last steps' odometry (deferred relocalization)
   std::vector<PoseCandidate> candidates;  // an ambiguous relocalization's poses, being told apart

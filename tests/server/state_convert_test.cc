@@ -28,6 +28,7 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   state.candidates_complete = true;
   state.unverified_remaining = 1;
   state.doubted_remaining = 2;
+  state.relocalized_doubted_remaining = 1;
 
   internal::LocalizerState stored;
   FromLocalizerState(state, &stored);
@@ -38,6 +39,7 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   EXPECT_TRUE(back.candidates_complete);
   EXPECT_EQ(back.unverified_remaining, 1);
   EXPECT_EQ(back.doubted_remaining, 2);
+  EXPECT_EQ(back.relocalized_doubted_remaining, 1);
   for (size_t i = 0; i < 2; ++i) {
     const PoseCandidate& in = state.candidates[i];
     const PoseCandidate& out = back.candidates[i];

@@ -242,6 +242,33 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
   EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
 }
 
+// A relocalization that one image told from its symmetric copy is tested
+// against that copy over the next frames before it may be OK. The generated
+// warehouse-539 with an odometry that over-reports by half: the track is
+// refused from frame 2 on, and the global search at frame 8 answers the
+// truth's half-turn copy, 4.6 m off, explaining 1.67 times the truth (the
+// model lacks the truth's end of the aisle, which looks like the end it
+// has). Confirmed by 2 consistent frames only, it was OK 4.6 m off for 71 frames.
+TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
+  sim::RunOptions options;
+  options.frames = 24;
+  options.seed = 2050;
+  options.odometry_scale = 1.5;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  int relocalized_wrong = 0, doubted = 0;
+  for (size_t i = 0; i < run.size(); ++i) {
+    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    if (r.path == "global" && !run.Right(r.world_from_cam, i)) ++relocalized_wrong;
+    doubted += r.reason.find("from a symmetric copy explaining half as much") != std::string::npos;
+  }
+  EXPECT_GE(relocalized_wrong, 1) << "the fixture no longer relocalizes to the copy";
+  EXPECT_GE(doubted, 3);
+}
+
 // Frames refused only as too noisy while they match most of the visible
 // edges where the belief puts them (here: an error bound no fit can meet)
 // leave the belief standing: the track follows it, right, and no global
