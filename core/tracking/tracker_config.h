@@ -203,9 +203,12 @@ struct RelocalizationOptions {
   // A copy of the winner under one of the model's symmetries with this share
   // of its score makes the answer AMBIGUOUS: the score can favour the wrong
   // copy of a nearly symmetric site, the edges that tell the copies apart
-  // being few (on 672 frames of 33 runs, seeds 301-312 and 401-418, every
-  // wrong winner that passed the other checks had a copy at >= 0.87).
-  double symmetric_ambiguity_ratio = 0.75;
+  // being few, or missing from a partial model whose missing end looks like
+  // the modelled one (warehouse-539: wrong winners, the truth's half-turn
+  // copy, with the truth at 0.56-0.73 of their score; 0.75 let 7 of 144
+  // frames of seeds 539-544 be OK 3.8-6.6 m off). Half, as the tracker's
+  // test of a pose against its copies (Localizer, unverified poses).
+  double symmetric_ambiguity_ratio = 0.5;
   // An ambiguous relocalization's candidate that explained the most of the
   // image on each of its first this many frames (and since) is adopted without
   // waiting for 4 times its rivals' evidence, provided the search kept every

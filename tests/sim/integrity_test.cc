@@ -248,25 +248,36 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
 // refused from frame 2 on, and the global search at frame 8 answers the
 // truth's half-turn copy, 4.6 m off, explaining 1.67 times the truth (the
 // model lacks the truth's end of the aisle, which looks like the end it
-// has). Confirmed by 2 consistent frames only, it was OK 4.6 m off for 71 frames.
+// has). With the copy threshold at 0.75 (the default before) the answer is
+// unique: confirmed by 2 consistent frames only, it was OK 4.6 m off for 71
+// frames; now it is unverified. By default (0.5) the answer is AMBIGUOUS.
 TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
   sim::RunOptions options;
   options.frames = 24;
   options.seed = 2050;
   options.odometry_scale = 1.5;
   const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", options);
-  auto localizer = run.MakeLocalizer();
-  localizer->Reset(run.sequence().initial_world_from_cam.value());
-  int relocalized_wrong = 0, doubted = 0;
-  for (size_t i = 0; i < run.size(); ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
-    SCOPED_TRACE(Describe(r, i));
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
-    if (r.path == "global" && !run.Right(r.world_from_cam, i)) ++relocalized_wrong;
-    doubted += r.reason.find("from a symmetric copy explaining half as much") != std::string::npos;
+  for (const double copy_threshold : {0.75, TrackerConfig{}.relocalization.symmetric_ambiguity_ratio}) {
+    SCOPED_TRACE("symmetric_ambiguity_ratio " + std::to_string(copy_threshold));
+    TrackerConfig config;
+    config.relocalization.symmetric_ambiguity_ratio = copy_threshold;
+    auto localizer = run.MakeLocalizer(config);
+    localizer->Reset(run.sequence().initial_world_from_cam.value());
+    int relocalized_wrong = 0, doubted = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.path == "global" && !run.Right(r.world_from_cam, i)) ++relocalized_wrong;
+      doubted += r.reason.find("from a symmetric copy explaining half as much") != std::string::npos;
+    }
+    if (copy_threshold > 0.5) {
+      EXPECT_GE(relocalized_wrong, 1) << "the fixture no longer relocalizes to the copy";
+      EXPECT_GE(doubted, 3);
+    } else {
+      EXPECT_EQ(doubted, 0) << "no unique answer has a copy at half its score";
+    }
   }
-  EXPECT_GE(relocalized_wrong, 1) << "the fixture no longer relocalizes to the copy";
-  EXPECT_GE(doubted, 3);
 }
 
 // Frames refused only as too noisy while they match most of the visible
