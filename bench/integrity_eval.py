@@ -10,7 +10,8 @@ built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on
 
   g  integrity: every site with odometry at 100 %, 75 % and 50 % of the true
      motion (distance and heading alike), and at 75 % with stripes painted
-     inside the model faces' borders; N frames each, default config (or
+     inside the model faces' borders (--over-reporting: also at 130 % and 150 %);
+     N frames each, default config (or
      --config), first pose given. Per run: OK / DEGRADED / LOST, wrong-OK (OK outside
      5 cm / 1 deg), success (not LOST, within 5 cm / 1 deg), the model edges
      the camera sees (mean, from the simulator). And the cost of the checks:
@@ -47,6 +48,9 @@ ODOMETRY = [('100%', '1.0'), ('75%', '0.75'), ('50%', '0.5')]
 # g's runs: the odometry's scale, and extra simulate options ("paint": stripes
 # 3 cm inside every border of the model's faces, lines that are not model edges).
 VARIATIONS = [(label, scale, []) for label, scale in ODOMETRY] + [('75%+paint', '0.75', ['--stripes', '0.03'])]
+# --over-reporting: an odometry that says more than the robot moved (the other
+# end of the error model's 50-150 %).
+OVER_REPORTING = [('130%', '1.3', []), ('150%', '1.5', [])]
 KIDNAPS = [(25, 50), (55, 10)]
 
 
@@ -108,7 +112,8 @@ class Bench:
     def section_g(self):
         runs = []
         for i, (name, site_dir) in enumerate(self.sites):
-            for j, (label, scale, extra) in enumerate(VARIATIONS):
+            variations = VARIATIONS + (OVER_REPORTING if self.a.over_reporting else [])
+            for j, (label, scale, extra) in enumerate(variations):
                 runs.append((name, site_dir, label, scale, extra, 1000 + 10 * i + j))
         d = os.path.join(self.out, 'g')
         os.makedirs(d, exist_ok=True)
@@ -394,6 +399,8 @@ def main():
     ap.add_argument('--reuse', action='store_true', help='keep sequences already simulated in --out')
     ap.add_argument('--config', default='', help='tracker config YAML passed to every ulysse track and localize '
                     '(e.g. bands.enabled false, to compare with the default on the same sequences)')
+    ap.add_argument('--over-reporting', action='store_true',
+                    help='g: also every site with odometry at 130 %% and 150 %% of the true motion')
     ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
     a = ap.parse_args()
     b = Bench(a)
