@@ -27,13 +27,6 @@ namespace {
 
 constexpr double kMinCover = 0.5;  // CoveredFraction's defaults: 2 px, 3 degrees
 
-const StampedPose* NearestPose(const std::vector<StampedPose>& poses, double t) {
-  const StampedPose* best = nullptr;
-  for (const auto& p : poses)
-    if (!best || std::abs(p.timestamp - t) < std::abs(best->timestamp - t)) best = &p;
-  return best && std::abs(best->timestamp - t) < 1e-3 ? best : nullptr;
-}
-
 struct Config {
   std::string label;
   DetectorOptions options;
@@ -55,7 +48,7 @@ int Run(int argc, char** argv) {
   VisibilityOptions visibility;
   visibility.min_length_px = 10;
   for (const auto& ref : seq.frames) {
-    const StampedPose* gt = NearestPose(seq.groundtruth, ref.timestamp);
+    const StampedPose* gt = FindNearestPose(seq.groundtruth, ref.timestamp);
     if (!gt) continue;
     Frame f;
     f.gray = cv::imread(ref.path.string(), cv::IMREAD_GRAYSCALE);

@@ -42,10 +42,7 @@ int RunInitPose(const InitPoseOptions& o) {
   const double t0 = seq.frames.empty() ? 0.0 : seq.frames.front().timestamp;
 
   // Ground truth of the first frame, when there is one, to score the result.
-  const StampedPose* gt = nullptr;
-  for (const StampedPose& g : seq.groundtruth) {
-    if (std::abs(g.timestamp - t0) < 1e-6) gt = &g;
-  }
+  const StampedPose* gt = FindNearestPose(seq.groundtruth, t0, 1e-6);
 
   nlohmann::json j;
   j["correspondences"] = correspondences.size();

@@ -36,11 +36,9 @@ Rigid3 ChoosePose(const Sequence& seq, const ProjectOptions& o, std::string* sou
     return ParsePose(o.pose, "--pose");
   }
   const double t = seq.frames[o.frame - 1].timestamp;
-  for (const StampedPose& gt : seq.groundtruth) {
-    if (std::abs(gt.timestamp - t) < 1e-6) {
-      *source = "ground truth";
-      return gt.pose;
-    }
+  if (const StampedPose* gt = FindNearestPose(seq.groundtruth, t, 1e-6)) {
+    *source = "ground truth";
+    return gt->pose;
   }
   if (o.frame == 1 && seq.initial_world_from_cam) {
     *source = "initial_pose";

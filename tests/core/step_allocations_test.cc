@@ -52,8 +52,8 @@ class StepAllocations : public ::testing::Test {
       Frame f;
       f.gray = cv::imread(ref.path.string(), cv::IMREAD_GRAYSCALE);
       ASSERT_FALSE(f.gray.empty()) << ref.path;
-      for (const StampedPose& o : seq_->odometry) {
-        if (std::abs(o.timestamp - ref.timestamp) < 1e-6) f.odometry = Odometry::Absolute(o.pose);
+      if (const StampedPose* o = FindNearestPose(seq_->odometry, ref.timestamp, 1e-6)) {
+        f.odometry = Odometry::Absolute(o->pose);
       }
       frames_->push_back(f);
     }

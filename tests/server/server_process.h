@@ -218,11 +218,6 @@ inline std::vector<v1::Localization> StreamFrames(Client& client, std::vector<v1
   return answers;
 }
 
-inline const StampedPose* TruthAt(const Sequence& seq, double t) {
-  for (const StampedPose& g : seq.groundtruth) {
-    if (std::abs(g.timestamp - t) < 1e-3) return &g;
-  }
-  return nullptr;
-}
+inline const StampedPose* TruthAt(const Sequence& seq, double t) { return FindNearestPose(seq.groundtruth, t); }
 
 }  // namespace ulysse::testing

@@ -41,10 +41,8 @@ TEST(TrackingIntegration, ShortAirlockRunWithScaledOdometry) {
   for (size_t i = 0; i < seq.frames.size(); ++i) {
     const cv::Mat image = cv::imread(seq.frames[i].path.string(), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(image.empty()) << seq.frames[i].path;
-    Odometry odometry = Odometry::None();
-    for (const StampedPose& o : seq.odometry) {
-      if (std::abs(o.timestamp - seq.frames[i].timestamp) < 1e-6) odometry = Odometry::Absolute(o.pose);
-    }
+    const StampedPose* o = FindNearestPose(seq.odometry, seq.frames[i].timestamp, 1e-6);
+    const Odometry odometry = o ? Odometry::Absolute(o->pose) : Odometry::None();
     ASSERT_NE(odometry.kind, Odometry::Kind::kNone);
     const StepResult r = localizer.Step(image, odometry);
     const Rigid3& truth = seq.groundtruth[i].pose;

@@ -48,10 +48,8 @@ class SimulatedRun {
   const Rigid3& Truth(size_t i) const { return sequence_.groundtruth[i].pose; }
   // The frame's absolute odometry (None when the run has none).
   Odometry OdometryOf(size_t i) const {
-    for (const StampedPose& o : sequence_.odometry) {
-      if (std::abs(o.timestamp - sequence_.frames[i].timestamp) < 1e-6) return Odometry::Absolute(o.pose);
-    }
-    return Odometry::None();
+    const StampedPose* o = FindNearestPose(sequence_.odometry, sequence_.frames[i].timestamp, 1e-6);
+    return o ? Odometry::Absolute(o->pose) : Odometry::None();
   }
   MotionSpec Motion() const {
     MotionSpec motion;
