@@ -39,6 +39,13 @@ constexpr double kCandidateShare = 0.6;
 constexpr size_t kMaxCandidates = 4;
 constexpr double kCandidateDecision = 0.25;
 constexpr int kCandidateMinFrames = 3;
+// A fused odometry step this long (or this much of a turn) teaches the
+// calibration about as much as its prior holds (visual_step_noise_m 0.015,
+// _deg 0.3 against the prior's sigma 0.33): the steps a scale search serves.
+constexpr double kScaleTeachingStepM = 0.05;
+constexpr double kScaleTeachingTurnDeg = 1.0;
+// Another scale's start must explain this much more image than the calibration's.
+constexpr double kScaleSearchGain = 1.1;
 constexpr int kCandidateMaxFrames = 30;
 // A pose chosen among candidates is OK only after this many frames in which
 // no symmetric copy of it explains even half as much of the image (raw image
@@ -410,6 +417,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const bool init = state_.reset_pending;
   const Rigid3 previous = filter_.state().valid ? filter_.state().world_from_cam : state_.world_from_cam;
   std::optional<PredictedMotion> step_motion;
+  const MotionFilterState before_prediction = filter_.state();
+  double scene_depth = 1.0;
   if (!init && state_.initialized && !state_.global_pending) {
     PredictedMotion m;
     if (cfg.prediction == PredictionMode::kOdometry && robot_motion) {
@@ -432,11 +441,39 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
     filter_.Predict(m, depth);
     step_motion = m;
+    scene_depth = depth;
   }
   Rigid3 predicted = filter_.state().valid ? filter_.state().world_from_cam : previous;
   if (!predicted.IsFinite()) predicted = previous;
   const bool from_odometry = step_motion && step_motion->from_odometry;
   result.integrity.from_odometry = from_odometry;
+  // The scales to try for this step's odometry while the calibration has
+  // not learnt them (OdometryErrorModel::scale_search_steps); one each when
+  // learnt or when the step hardly moves that way.
+  std::vector<double> search_translation_scales{filter_.TranslationScale()};
+  std::vector<double> search_rotation_scales{filter_.RotationScale()};
+  if (from_odometry && state_.previous_fused && filter_.state().valid && cfg.odometry.scale_search_steps > 1) {
+    const int n = cfg.odometry.scale_search_steps;
+    const auto [lo, hi] = filter_.ScaleRange();
+    auto range = [&, lo = lo, hi = hi]() {
+      std::vector<double> v;
+      for (int i = 0; i < n; ++i) v.push_back(lo + (hi - lo) * i / (n - 1));
+      return v;
+    };
+    // Steps that teach the scale (as much as its prior) are the ones where
+    // it matters; only at the start, before a step has taught the distance:
+    // later the image's pose would make the prediction of a step the odometry
+    // should vet (warehouse-515 at 50 %: a turn after 12 straight frames).
+    const bool starting = !filter_.TranslationScaleLearnt();
+    if (starting && robot_motion->translation.norm() >= kScaleTeachingStepM) {
+      search_translation_scales = range();
+    }
+    if (starting && !filter_.RotationScaleLearnt() &&
+        Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >= kScaleTeachingTurnDeg) {
+      search_rotation_scales = range();
+    }
+  }
+  const bool search_scale = search_translation_scales.size() > 1 || search_rotation_scales.size() > 1;
 
 
   auto finish = [&]() {
@@ -532,7 +569,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // segments do not settle the frame by the prediction alone.
   const Clock::time_point t_detect = Clock::now();
   bool banded = false;
-  if (PredictionTrusted(init)) {
+  if (PredictionTrusted(init) && !search_scale) {  // a scale search needs the whole image
     VisibilityOptions vo;
     vo.image_margin_px = 2 * cfg.bands.min_half_width_px;  // pieces just outside still have bands inside
     const DetectionBands bands =
@@ -821,16 +858,43 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 
   // --- M4 from the prediction, M3 when that fails ------------------------
   M4RefineOptions m4 = MakeM4RefineOptions(cfg, init, planar, motion_.up, widen);
-  M4RefineOptions m4_prior = m4;
-  if (icfg.enabled && icfg.odometry_prior && from_odometry) {
-    m4_prior.m2.prior = PosePrior{predicted, filter_.ActiveCovariance(), icfg.prior_pixel_sigma};
-  }
   double m4_ms = 0;
   auto run_m4 = [&](const Rigid3& start, const M4RefineOptions& o) {
     M4Outcome e = RefineM4(evidence, start, o);
     m4_ms += e.time_ms;
     return e;
   };
+  // The scale not learnt yet: M4 (without the odometry's prior) from the
+  // odometry's step at the calibration's scale and at each scale tried. The
+  // pose that explains clearly the most image (the calibration's start's,
+  // unless another explains more by kScaleSearchGain) sets the step's scales,
+  // which make the prediction: the belief moved by them, its uncertainty the
+  // same, so that M2's prior does not pull the image towards the range's middle.
+  if (search_scale) {
+    M4Outcome best = run_m4(predicted, m4);
+    double to_beat = best.valid ? kScaleSearchGain * best.support_px : 0;
+    for (const double ks : search_translation_scales) {
+      for (const double kr : search_rotation_scales) {
+        const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr);
+        M4Outcome e = run_m4(previous * m.prev_cam_from_cam, m4);
+        if (!e.valid || e.support_px <= to_beat) continue;
+        to_beat = e.support_px;
+        best = std::move(e);
+      }
+    }
+    if (best.valid) {
+      const auto [ks, kr] = filter_.ScalesOfStep(previous, best.cam_from_world.Inverse(), *step_motion);
+      const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr);
+      filter_.Restore(before_prediction);
+      filter_.Predict(m, scene_depth);
+      step_motion = m;
+      predicted = filter_.state().world_from_cam;
+    }
+  }
+  M4RefineOptions m4_prior = m4;
+  if (icfg.enabled && icfg.odometry_prior && from_odometry) {
+    m4_prior.m2.prior = PosePrior{predicted, filter_.ActiveCovariance(), icfg.prior_pixel_sigma};
+  }
   auto judge = [&](const M4Outcome& e) {
     return JudgeBasic(e, cfg.status, !init, previous, motion_, bounds, widen);
   };
@@ -1237,3 +1301,4 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 }
 
 }  // namespace ulysse
+

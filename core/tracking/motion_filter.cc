@@ -11,13 +11,17 @@ namespace {
 
 Vector3 RotationVectorOf(const Eigen::Quaterniond& q) { return RotationVector(q.toRotationMatrix()); }
 
+// Shorter steps (turns) tell the scale nothing above the image's noise.
+constexpr double kMinCalibrationStepM = 1e-3;
+constexpr double kMinCalibrationTurnDeg = 0.2;
+
 // Prior of the calibration: the middle of the plausible range of true /
 // odometry motion, the range being +-2 sigma.
 struct ScalePrior {
   double mean, information;
 };
 ScalePrior MakeScalePrior(const OdometryErrorModel& m) {
-  const double lo = 1.0 / std::max(m.scale_max, 1e-6), hi = 1.0 / std::max(m.scale_min, 1e-6);
+  const double lo = 1.0 / std::max(m.scale_max, 1e-6), hi = 1.0 / std::max(m.scale_min, 1e-6);  // ScaleRange
   const double sigma = std::max(1e-3, (hi - lo) / 4.0);
   return {0.5 * (lo + hi), 1.0 / (sigma * sigma)};
 }
@@ -62,22 +66,37 @@ void MotionFilter::Reset(const Rigid3& world_from_cam, const Matrix6& covariance
   state_.distance_since_fused_m = 0;
 }
 
+std::pair<double, double> MotionFilter::ScaleRange() const {
+  return {1.0 / std::max(odometry_.scale_max, 1e-6), 1.0 / std::max(odometry_.scale_min, 1e-6)};
+}
+bool MotionFilter::TranslationScaleLearnt() const {
+  return state_.translation_information >= 2 * MakeScalePrior(odometry_).information;
+}
+bool MotionFilter::RotationScaleLearnt() const {
+  return state_.rotation_information >= 2 * MakeScalePrior(odometry_).information;
+}
+
 double MotionFilter::TranslationScale() const {
-  const double lo = 1.0 / odometry_.scale_max, hi = 1.0 / odometry_.scale_min;
+  const auto [lo, hi] = ScaleRange();
   return std::clamp(state_.translation_sum / state_.translation_information, lo, hi);
 }
 double MotionFilter::TranslationScaleSigma() const { return 1.0 / std::sqrt(state_.translation_information); }
 double MotionFilter::RotationScale() const {
-  const double lo = 1.0 / odometry_.scale_max, hi = 1.0 / odometry_.scale_min;
+  const auto [lo, hi] = ScaleRange();
   return std::clamp(state_.rotation_sum / state_.rotation_information, lo, hi);
 }
 double MotionFilter::RotationScaleSigma() const { return 1.0 / std::sqrt(state_.rotation_information); }
 
 PredictedMotion MotionFilter::OdometryMotion(const Rigid3& prev_robot_from_robot,
                                              const Rigid3& robot_from_cam) const {
+  return OdometryMotion(prev_robot_from_robot, robot_from_cam, TranslationScale(), RotationScale());
+}
+
+PredictedMotion MotionFilter::OdometryMotion(const Rigid3& prev_robot_from_robot, const Rigid3& robot_from_cam,
+                                             double translation_scale, double rotation_scale) const {
   const Vector3 rv = RotationVectorOf(prev_robot_from_robot.rotation);
-  const Rigid3 scaled(AxisAngle(rv.norm() > 1e-15 ? Vector3(rv.normalized()) : up_, rv.norm() * RotationScale()),
-                      prev_robot_from_robot.translation * TranslationScale());
+  const Rigid3 scaled(AxisAngle(rv.norm() > 1e-15 ? Vector3(rv.normalized()) : up_, rv.norm() * rotation_scale),
+                      prev_robot_from_robot.translation * translation_scale);
   PredictedMotion m;
   m.prev_cam_from_cam = robot_from_cam.Inverse() * scaled * robot_from_cam;
   m.raw_prev_cam_from_cam = robot_from_cam.Inverse() * prev_robot_from_robot * robot_from_cam;
@@ -158,27 +177,50 @@ double MotionFilter::InnovationGate(double z) const {
   return std::sqrt(k * std::pow(1.0 - a + z * std::sqrt(a), 3));
 }
 
+MotionFilter::StepComparison MotionFilter::CompareStep(const Rigid3& from, const Rigid3& to,
+                                                       const PredictedMotion& odometry_step) const {
+  const bool planar = model_ == MotionModel::kPlanar;
+  const Matrix3 floor = planar ? Matrix3(Matrix3::Identity() - up_ * up_.transpose()) : Matrix3::Identity();
+  const Matrix3 R_from = from.RotationMatrix();
+  StepComparison c;
+  // Along the odometry's direction: the scale; across, nothing to learn.
+  const Vector3 seen = floor * (to.translation - from.translation);
+  const Vector3 odo = floor * (R_from * odometry_step.raw_prev_cam_from_cam.translation);
+  c.odometry_m = odo.norm();
+  c.seen_m = c.odometry_m > 1e-12 ? seen.dot(odo / c.odometry_m) : 0.0;
+  const Vector3 odo_rv = R_from * RotationVectorOf(odometry_step.raw_prev_cam_from_cam.rotation);
+  const Vector3 seen_rv = RotationVector(to.RotationMatrix() * R_from.transpose());
+  const Vector3 axis = planar ? up_ : (odo_rv.norm() > 1e-12 ? Vector3(odo_rv.normalized()) : up_);
+  c.odometry_deg = Rad2Deg(odo_rv.dot(axis));
+  c.seen_deg = Rad2Deg(seen_rv.dot(axis));
+  return c;
+}
+
+std::pair<double, double> MotionFilter::ScalesOfStep(const Rigid3& from, const Rigid3& to,
+                                                     const PredictedMotion& odometry_step) const {
+  const StepComparison c = CompareStep(from, to, odometry_step);
+  const auto [lo, hi] = ScaleRange();
+  const double t = c.odometry_m > kMinCalibrationStepM ? std::clamp(c.seen_m / c.odometry_m, lo, hi)
+                                                       : TranslationScale();
+  const double r = std::abs(c.odometry_deg) > kMinCalibrationTurnDeg
+                       ? std::clamp(c.seen_deg / c.odometry_deg, lo, hi)
+                       : RotationScale();
+  return {t, r};
+}
+
 void MotionFilter::Fuse(const Rigid3& world_from_cam, const Matrix6& estimate_covariance,
                         const std::optional<PredictedMotion>& step_motion, const Rigid3* calibrate_from) {
   const bool planar = model_ == MotionModel::kPlanar;
   if (calibrate_from != nullptr && step_motion && step_motion->from_odometry) {
-    const Matrix3 floor = planar ? Matrix3(Matrix3::Identity() - up_ * up_.transpose()) : Matrix3::Identity();
-    const Matrix3 R_from = calibrate_from->RotationMatrix();
-    const Vector3 seen = floor * (world_from_cam.translation - calibrate_from->translation);
-    const Vector3 odo = floor * (R_from * step_motion->raw_prev_cam_from_cam.translation);
+    const StepComparison c = CompareStep(*calibrate_from, world_from_cam, *step_motion);
     const ScalePrior prior = MakeScalePrior(odometry_);
     const double forget = std::exp(-1.0 / std::max(1.0, odometry_.calibration_memory_steps));
-    if (odo.norm() > 1e-3) {
-      // Along the odometry's direction: the scale; across, nothing to learn.
-      UpdateScale(prior, forget, odo.norm(), seen.dot(odo.normalized()), odometry_.visual_step_noise_m,
+    if (c.odometry_m > kMinCalibrationStepM) {
+      UpdateScale(prior, forget, c.odometry_m, c.seen_m, odometry_.visual_step_noise_m,
                   &state_.translation_information, &state_.translation_sum);
     }
-    const Vector3 odo_rv = R_from * RotationVectorOf(step_motion->raw_prev_cam_from_cam.rotation);
-    const Vector3 seen_rv = RotationVector(world_from_cam.RotationMatrix() * R_from.transpose());
-    const Vector3 axis = planar ? up_ : (odo_rv.norm() > 1e-12 ? Vector3(odo_rv.normalized()) : up_);
-    const double odo_turn = Rad2Deg(odo_rv.dot(axis));
-    if (std::abs(odo_turn) > 0.2) {
-      UpdateScale(prior, forget, odo_turn, Rad2Deg(seen_rv.dot(axis)), odometry_.visual_step_noise_deg,
+    if (std::abs(c.odometry_deg) > kMinCalibrationTurnDeg) {
+      UpdateScale(prior, forget, c.odometry_deg, c.seen_deg, odometry_.visual_step_noise_deg,
                   &state_.rotation_information, &state_.rotation_sum);
     }
   }

@@ -14,6 +14,7 @@
 // Planar motion uses the three floor dimensions (two translations, the turn
 // about up); free motion all six.
 #include <optional>
+#include <utility>
 
 #include "core/geometry/rigid3.h"
 #include "core/io/sequence.h"
@@ -36,6 +37,12 @@ struct OdometryErrorModel {
   // How precisely an image measures one step's motion (for the calibration).
   double visual_step_noise_m = 0.015;
   double visual_step_noise_deg = 0.3;
+  // Until a step has taught the scale, the range's middle may put the
+  // prediction up to twice the true step ahead (or half of it behind), farther
+  // than M4 converges: the tracker then tries the odometry's motion at this
+  // many scales over the range (translation and heading each) and predicts
+  // with the one whose pose explains the image best. 1: the middle only.
+  int scale_search_steps = 5;
 };
 
 // Prediction by constant velocity (no odometry): the uncertainty of one step
@@ -80,6 +87,9 @@ class MotionFilter {
   // The odometry's robot motion (prev_robot_from_robot) as a camera motion,
   // scaled by the calibration; `robot_from_cam` is the mount.
   PredictedMotion OdometryMotion(const Rigid3& prev_robot_from_robot, const Rigid3& robot_from_cam) const;
+  // The same at given scales (true / odometry), not the calibration's.
+  PredictedMotion OdometryMotion(const Rigid3& prev_robot_from_robot, const Rigid3& robot_from_cam,
+                                 double translation_scale, double rotation_scale) const;
   // Moves the belief by `motion` and grows its covariance; `scene_depth_m`
   // sets the constant-velocity floor.
   void Predict(const PredictedMotion& motion, double scene_depth_m);
@@ -97,11 +107,24 @@ class MotionFilter {
   void Fuse(const Rigid3& world_from_cam, const Matrix6& estimate_covariance,
             const std::optional<PredictedMotion>& step_motion, const Rigid3* calibrate_from);
 
+  // The scales (true / odometry motion; translation, heading) by which the
+  // odometry's step carries `from` closest to `to`, within ScaleRange(); the
+  // calibration's own where the step hardly moves (turns) that way.
+  std::pair<double, double> ScalesOfStep(const Rigid3& from, const Rigid3& to,
+                                         const PredictedMotion& odometry_step) const;
+
   // Calibrated odometry scale (true / odometry) and its standard deviation.
   double TranslationScale() const;
   double TranslationScaleSigma() const;
   double RotationScale() const;
   double RotationScaleSigma() const;
+  // Whether fused steps have taught the scale as much as its prior says
+  // (information at least twice the prior's); until then the calibrated
+  // scale is the plausible range's middle, or barely moved from it.
+  bool TranslationScaleLearnt() const;
+  bool RotationScaleLearnt() const;
+  // The plausible range of true / odometry motion: 1/scale_max..1/scale_min.
+  std::pair<double, double> ScaleRange() const;
 
   // The belief's covariance restricted to the filter's dimensions, as a full
   // 6x6 (other dimensions zero): what M2's prior uses.
@@ -118,6 +141,13 @@ class MotionFilter {
  private:
   // Columns: the filter's dimensions as world perturbations (6 x dims).
   Eigen::MatrixXd Basis() const;
+  // A step from `from` to `to` against the odometry's (unscaled) step: the
+  // odometry's floor distance and the seen one along its direction; the
+  // odometry's turn and the seen one about its axis (up when planar).
+  struct StepComparison {
+    double odometry_m = 0, seen_m = 0, odometry_deg = 0, seen_deg = 0;
+  };
+  StepComparison CompareStep(const Rigid3& from, const Rigid3& to, const PredictedMotion& odometry_step) const;
 
   MotionModel model_;
   Vector3 up_;

@@ -258,6 +258,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("odometry.calibration_memory_steps", ULYSSE_REF(double, odometry.calibration_memory_steps), 1, false));
     f.push_back(Dbl("odometry.visual_step_noise_m", ULYSSE_REF(double, odometry.visual_step_noise_m), 0, true));
     f.push_back(Dbl("odometry.visual_step_noise_deg", ULYSSE_REF(double, odometry.visual_step_noise_deg), 0, true));
+    f.push_back(Int("odometry.scale_search_steps", ULYSSE_REF(int, odometry.scale_search_steps), 1));
     // constant velocity
     f.push_back(Dbl("constant_velocity.position_fraction_of_depth",
                     ULYSSE_REF(double, constant_velocity.position_fraction_of_depth), 0, false));

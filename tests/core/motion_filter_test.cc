@@ -41,5 +41,48 @@ TEST(MotionFilter, AnOdometryAtEitherEndOfItsRangeIsConsistentAndCalibrated) {
   }
 }
 
+// The scale counts as learnt once fused steps have taught it as much as its
+// prior holds: not after a step too short to tell, after one of 5 cm (a turn
+// of 1 degree for the heading) it is, and a reset keeps it.
+TEST(MotionFilter, TheScaleIsLearntFromOneStepThatTeachesAsMuchAsItsPrior) {
+  MotionFilter filter = PlanarFilter();
+  const Matrix6 image = Diagonal(0.005, 0.1);
+  filter.Reset(Rigid3(), image);
+  const auto [lo, hi] = filter.ScaleRange();
+  EXPECT_NEAR(lo, 1.0 / 1.5, 1e-12);
+  EXPECT_NEAR(hi, 2.0, 1e-12);
+  EXPECT_FALSE(filter.TranslationScaleLearnt());
+  EXPECT_FALSE(filter.RotationScaleLearnt());
+  auto step = [&](const Rigid3& odometry, const Rigid3& true_motion) {
+    const Rigid3 previous = filter.state().world_from_cam;
+    const PredictedMotion motion = filter.OdometryMotion(odometry, Rigid3());
+    filter.Predict(motion, 1.0);
+    filter.Fuse(previous * true_motion, image, motion, &previous);
+  };
+  step(Forward(0.01), Forward(0.01));
+  EXPECT_FALSE(filter.TranslationScaleLearnt()) << "1 cm tells the scale little";
+  step(Forward(0.06), Forward(0.04));
+  EXPECT_TRUE(filter.TranslationScaleLearnt());
+  EXPECT_FALSE(filter.RotationScaleLearnt()) << "no turn yet";
+  const Rigid3 turn(AxisAngle(Vector3::UnitY(), Deg2Rad(1.5)), Vector3::Zero());
+  step(turn, Rigid3(AxisAngle(Vector3::UnitY(), Deg2Rad(1.0)), Vector3::Zero()));
+  EXPECT_TRUE(filter.RotationScaleLearnt());
+  filter.Reset(Rigid3(), image);
+  EXPECT_TRUE(filter.TranslationScaleLearnt());
+  EXPECT_TRUE(filter.RotationScaleLearnt());
+}
+
+// The odometry's motion at given scales: its translation and its turn each
+// multiplied, whatever the calibration holds.
+TEST(MotionFilter, TheOdometryMotionAtGivenScalesScalesTranslationAndTurn) {
+  const MotionFilter filter = PlanarFilter();
+  const Rigid3 odometry(AxisAngle(Vector3::UnitY(), Deg2Rad(10)), Vector3(0.1, 0, 0.3));
+  const PredictedMotion m = filter.OdometryMotion(odometry, Rigid3(), 0.5, 2.0);
+  EXPECT_TRUE(m.from_odometry);
+  EXPECT_TRUE(m.prev_cam_from_cam.translation.isApprox(Vector3(0.05, 0, 0.15), 1e-12));
+  EXPECT_NEAR(Rad2Deg(RotationVector(m.prev_cam_from_cam.RotationMatrix()).y()), 20.0, 1e-9);
+  EXPECT_TRUE(m.raw_prev_cam_from_cam.translation.isApprox(odometry.translation, 1e-12));
+}
+
 }  // namespace
 }  // namespace ulysse

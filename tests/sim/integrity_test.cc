@@ -251,6 +251,8 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
 // has). With the copy threshold at 0.75 (the default before) the answer is
 // unique: confirmed by 2 consistent frames only, it was OK 4.6 m off for 71
 // frames; now it is unverified. By default (0.5) the answer is AMBIGUOUS.
+// The refusals came from the calibration's start at its range's middle; the
+// scale search (next test) mends them, so this test goes without it.
 TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
   sim::RunOptions options;
   options.frames = 24;
@@ -260,6 +262,7 @@ TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
   for (const double copy_threshold : {0.75, TrackerConfig{}.relocalization.symmetric_ambiguity_ratio}) {
     SCOPED_TRACE("symmetric_ambiguity_ratio " + std::to_string(copy_threshold));
     TrackerConfig config;
+    config.odometry.scale_search_steps = 1;
     config.relocalization.symmetric_ambiguity_ratio = copy_threshold;
     auto localizer = run.MakeLocalizer(config);
     localizer->Reset(run.sequence().initial_world_from_cam.value());
@@ -276,6 +279,46 @@ TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
       EXPECT_GE(doubted, 3);
     } else {
       EXPECT_EQ(doubted, 0) << "no unique answer has a copy at half its score";
+    }
+  }
+}
+
+// An odometry that over-reports by half, before any step has taught its
+// scale: the calibration's start (the middle of its range, 1.33 times the
+// odometry) predicts twice the true step, farther than M4 converges on this
+// warehouse's shelves. Searching the scale over its range on that step puts
+// the prediction where the image is explained best: every frame is right
+// (frames 2-8 OK), and the scale is learnt. Without the search (the run of
+// the test above) frames 2-8 are not OK and right.
+TEST(IntegrityGate, AnOdometryOverReportingByHalfIsCalibratedFromItsFirstStep) {
+  sim::RunOptions options;
+  options.frames = 24;
+  options.seed = 2050;
+  options.odometry_scale = 1.5;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", options);
+  for (const int search_steps : {TrackerConfig{}.odometry.scale_search_steps, 1}) {
+    SCOPED_TRACE("scale_search_steps " + std::to_string(search_steps));
+    TrackerConfig config;
+    config.odometry.scale_search_steps = search_steps;
+    auto localizer = run.MakeLocalizer(config);
+    localizer->Reset(run.sequence().initial_world_from_cam.value());
+    int right_frames = 0, early_ok_right = 0;
+    double scale = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      SCOPED_TRACE(Describe(r, i));
+      const bool right = run.Right(r.world_from_cam, i);
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
+      right_frames += r.status != TrackStatus::kLost && right;
+      if (i >= 1 && i <= 7) early_ok_right += r.status == TrackStatus::kOk && right;
+      scale = r.integrity.odometry_scale;
+    }
+    if (search_steps > 1) {
+      EXPECT_EQ(right_frames, static_cast<int>(run.size()));
+      EXPECT_EQ(early_ok_right, 7);
+      EXPECT_NEAR(scale, 1.0 / 1.5, 0.03);
+    } else {
+      EXPECT_EQ(early_ok_right, 0) << "the fixture no longer needs the search";
     }
   }
 }
