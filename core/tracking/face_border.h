@@ -19,7 +19,10 @@ namespace ulysse {
 struct FaceBorderOptions {
   bool enabled = true;
   double min_gap_px = 1.5;   // perpendicular; closer is the same line seen twice
-  double max_gap_px = 12;    // farther apart, they are not border and paint
+  // Farther apart, they are not border and paint. 16 since 2026-12-22 (was
+  // 12): a 2 cm stripe 0.9 m away is 15 px wide (airlock-550, frame 19: its
+  // far side matched for the panel's unseen border, OK 4.7 cm off).
+  double max_gap_px = 16;
   double max_angle_deg = 5;  // parallel
   double min_overlap_fraction = 0.5;  // along the two, of the shorter one's length
   // Refuse the sides of thin bands (FindBandPartners; the gap, angle and

@@ -258,7 +258,7 @@ TEST(FaceBorder, AMatchedLineWithAParallelLineCloseBesideItHasATwin) {
   EXPECT_FALSE(twin[3]);  // 5
   EXPECT_FALSE(twin[4]);  // 6
   EXPECT_FALSE(twin[5]);  // 9
-  // The limits are the options' (gap 1.5-12 px).
+  // The limits are the options' (gap 1.5-16 px).
   FaceBorderOptions narrow;
   narrow.max_gap_px = 3;
   EXPECT_FALSE(HasParallelTwin(s, {0}, narrow)[0]);

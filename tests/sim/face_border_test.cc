@@ -154,5 +154,42 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
   EXPECT_GT(with.ok * 2, without.ok) << "the check refused most poses";
 }
 
+// A stripe near the camera is wider: on airlock-550 with paint (a generated
+// site kept as a fixture), 0.9 m from a panel the stripe's two sides are 15 px
+// apart, and the panel's border, as grey as the panel beside it, is not seen.
+// The panel's edge entering the view at frame 17 is matched to the stripe's
+// far side. With the parallel-line limit at 12 px (the default before) neither
+// the band rule nor the twin check saw the stripe's other side, and frame 19
+// was OK 4.7 cm and 1.0 deg off; with the default no wrong pose is OK.
+TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
+  sim::RunOptions options;
+  options.frames = 24;
+  options.seed = 1083;
+  options.odometry_scale = 0.75;
+  options.stripes.inset_m = 0.03;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-550", options);
+  ASSERT_GT(run.summary().stripes, 100);
+  for (const double max_gap_px : {FaceBorderOptions{}.max_gap_px, 12.0}) {
+    SCOPED_TRACE("max_gap_px " + std::to_string(max_gap_px));
+    TrackerConfig config;
+    config.face_border.max_gap_px = max_gap_px;
+    auto localizer = run.MakeLocalizer(config);
+    localizer->Reset(run.sequence().initial_world_from_cam.value());
+    int ok = 0, wrong_ok = 0;
+    for (size_t i = 0; i < run.size(); ++i) {
+      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+      if (r.status != TrackStatus::kOk) continue;
+      ++ok;
+      if (!run.Right(r.world_from_cam, i)) ++wrong_ok;
+    }
+    EXPECT_GE(ok, 10);
+    if (max_gap_px > 12) {
+      EXPECT_EQ(wrong_ok, 0);
+    } else {
+      EXPECT_GE(wrong_ok, 1) << "the fixture no longer needs the wider limit";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ulysse
