@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -123,6 +124,54 @@ void FillResiduals(const std::vector<MatchTerm>& terms, const Rigid3& cam_from_w
   summary->mean_error_px = terms.empty() ? 0 : sum / static_cast<double>(terms.size());
 }
 
+// The problem linearised at a pose: per match its two residuals, their
+// Jacobian with respect to the free parameters, and its robust loss' weight
+// (IRLS); G maps the free parameters to the world-frame perturbation
+// (eps, omega) of world_from_cam. Planar: 3 free parameters (turn about up,
+// two floor directions).
+struct Linearization {
+  int dof = 6;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> G;
+  std::vector<Eigen::Matrix<double, 2, Eigen::Dynamic>> J;
+  std::vector<Vector2> r;
+  std::vector<double> w;
+};
+
+Linearization Linearize(const std::vector<MatchTerm>& terms, const Rigid3& cam_from_world,
+                        const LinePoseOptions& options, const ceres::LossFunction* loss) {
+  Linearization lin;
+  lin.dof = options.planar ? 3 : 6;
+  const Matrix3 R = cam_from_world.RotationMatrix();
+  const Vector3 centre = cam_from_world.Inverse().translation;
+  lin.G.resize(6, lin.dof);
+  if (options.planar) {
+    const PlanarFrame f = MakePlanarFrame(cam_from_world, options.up);
+    lin.G.setZero();
+    lin.G.block<3, 1>(3, 0) = f.up;
+    lin.G.block<3, 1>(0, 1) = f.e1;
+    lin.G.block<3, 1>(0, 2) = f.e2;
+  } else {
+    lin.G = Matrix6::Identity();
+  }
+  for (const MatchTerm& t : terms) {
+    Eigen::Matrix<double, 2, 6> J6;
+    J6.row(0) = WorldPerturbationJacobian(t, R, centre, t.P1);
+    J6.row(1) = WorldPerturbationJacobian(t, R, centre, t.P2);
+    const Vector2 r(SignedDistance(t, Vector3(cam_from_world * t.P1)),
+                    SignedDistance(t, Vector3(cam_from_world * t.P2)));
+    double w = 1;
+    if (loss != nullptr) {
+      double rho[3];
+      loss->Evaluate(r.squaredNorm(), rho);
+      w = rho[1];
+    }
+    lin.J.push_back(J6 * lin.G);
+    lin.r.push_back(r);
+    lin.w.push_back(w);
+  }
+  return lin;
+}
+
 // Gauss-Newton covariance sigma^2 (J^T W J)^-1 in the world-frame perturbation
 // of world_from_cam; W holds the robust loss' first-order weights (IRLS).
 // Planar: the covariance of the 3 free parameters, mapped into 6x6 (rank 3).
@@ -132,37 +181,14 @@ void FillCovariance(const std::vector<MatchTerm>& terms, const Rigid3& cam_from_
   const int dof = options.planar ? 3 : 6;
   const int m = 2 * static_cast<int>(terms.size());
   if (m <= dof) return;
-  const Matrix3 R = cam_from_world.RotationMatrix();
-  const Vector3 centre = cam_from_world.Inverse().translation;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> G(6, dof);  // free parameters -> (eps, omega)
-  if (options.planar) {
-    const PlanarFrame f = MakePlanarFrame(cam_from_world, options.up);
-    G.setZero();
-    G.block<3, 1>(3, 0) = f.up;
-    G.block<3, 1>(0, 1) = f.e1;
-    G.block<3, 1>(0, 2) = f.e2;
-  } else {
-    G = Matrix6::Identity();
-  }
+  const Linearization lin = Linearize(terms, cam_from_world, options, loss);
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dof, dof);
   double weighted_sq = 0;
-  for (const MatchTerm& t : terms) {
-    Eigen::Matrix<double, 2, 6> J6;
-    J6.row(0) = WorldPerturbationJacobian(t, R, centre, t.P1);
-    J6.row(1) = WorldPerturbationJacobian(t, R, centre, t.P2);
-    const double r1 = SignedDistance(t, Vector3(cam_from_world * t.P1));
-    const double r2 = SignedDistance(t, Vector3(cam_from_world * t.P2));
-    const double s = r1 * r1 + r2 * r2;
-    double w = 1;
-    if (loss != nullptr) {
-      double rho[3];
-      loss->Evaluate(s, rho);
-      w = rho[1];
-    }
-    const Eigen::MatrixXd J = J6 * G;
-    H += w * J.transpose() * J;
-    weighted_sq += w * s;
+  for (size_t i = 0; i < terms.size(); ++i) {
+    H += lin.w[i] * lin.J[i].transpose() * lin.J[i];
+    weighted_sq += lin.w[i] * lin.r[i].squaredNorm();
   }
+  const Eigen::MatrixXd& G = lin.G;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
   const Eigen::VectorXd ev = eig.eigenvalues();
   if (!(ev.minCoeff() > 1e-12 * std::max(1.0, ev.maxCoeff()))) return;  // rank deficient
@@ -310,6 +336,31 @@ LinePoseSummary EstimateLinePose(const std::vector<LineMatch>& matches, const Ca
   FillResiduals(terms, result, &summary);
   if (options.compute_covariance) FillCovariance(terms, result, options, loss.get(), &summary);
   return summary;
+}
+
+std::vector<Vector6> LeaveOneOutShifts(const std::vector<LineMatch>& matches, const Camera& camera,
+                                      const Rigid3& cam_from_world, const LinePoseOptions& options) {
+  const size_t n = matches.size();
+  std::vector<Vector6> shifts(n, Vector6::Constant(std::numeric_limits<double>::quiet_NaN()));
+  const int dof = options.planar ? 3 : 6;
+  if (2 * static_cast<int>(n) <= dof + 2 || !cam_from_world.IsFinite()) return shifts;
+  std::vector<MatchTerm> terms(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (!MakeMatchTerm(matches[i], camera, &terms[i])) return shifts;
+  }
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
+  const Linearization lin = Linearize(terms, cam_from_world, options, loss.get());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dof, dof);
+  for (size_t i = 0; i < n; ++i) H += lin.w[i] * lin.J[i].transpose() * lin.J[i];
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::MatrixXd Hi = H - lin.w[i] * lin.J[i].transpose() * lin.J[i];
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hi);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) continue;
+    // Without match i the gradient at the fit is -w J_i^T r_i: one step.
+    const Eigen::VectorXd delta = ldlt.solve(lin.w[i] * lin.J[i].transpose() * lin.r[i]);
+    if (delta.allFinite()) shifts[i] = lin.G * delta;
+  }
+  return shifts;
 }
 
 }  // namespace ulysse

@@ -65,4 +65,14 @@ LinePoseSummary EstimateLinePose(const std::vector<LineMatch>& matches, const Ca
                                  const Rigid3& initial_cam_from_world,
                                  const LinePoseOptions& options = {});
 
+// How far the pose moves without each match: for a fit `cam_from_world` of
+// `matches` (its gradient zero; the prior, if any, is not counted), the pose
+// fitted without match i, by one Gauss-Newton step, as a world-frame
+// perturbation of world_from_cam (ROS order: position, then rotation vector):
+// (H - J_i^T J_i)^-1 J_i^T r_i. Exact for a linear problem; cheap (one small
+// solve per match), so it can pick the matches worth refitting without. NaN
+// where the pose is not determined without the match.
+std::vector<Vector6> LeaveOneOutShifts(const std::vector<LineMatch>& matches, const Camera& camera,
+                                       const Rigid3& cam_from_world, const LinePoseOptions& options = {});
+
 }  // namespace ulysse

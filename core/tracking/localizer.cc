@@ -1196,7 +1196,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                sep.twin_shift_m, sep.twin_shift_deg);
     if (sep.TwinsUnchecked(icfg)) AddReason(&reasons, TwinsUncheckedReason(sep, icfg));
     separation(sep.LeaveOutExceeds(icfg),
-               Format("the pose rests on one of its %.0f longest lines: without it", icfg.leave_out_longest),
+               Format("the pose rests on one of its matches (its %.0f longest lines, the %.0f that hold it most): "
+                      "without it",
+                      icfg.leave_out_longest, icfg.leave_out_strongest),
                sep.leave_out_shift_m, sep.leave_out_shift_deg);
     if (chosen.coverage < icfg.min_coverage_ok) {
       AddReason(&reasons, Format("%.0f%% of the visible edges matched (OK needs %.0f%%)", 100 * chosen.coverage,

@@ -51,7 +51,7 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
   // pairs are left out too: the pairs are chosen by each match's pull).
   const size_t n = fit.matches.size();
   const size_t pairs_among = integrity.leave_out_pairs_among > 1 ? integrity.leave_out_pairs_among : 0;
-  if ((integrity.leave_out_longest > 0 || pairs_among > 0) &&
+  if ((integrity.leave_out_longest > 0 || integrity.leave_out_strongest > 0 || pairs_among > 0) &&
       static_cast<int>(n) > integrity.min_twin_free_matches) {
     std::vector<std::pair<double, size_t>> by_length;
     for (size_t i = 0; i < n; ++i) {
@@ -61,6 +61,28 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
     const size_t k = pairs_among > 0 ? n : std::min(n, static_cast<size_t>(integrity.leave_out_longest));
     std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<size_t> refit;  // the matches the pose is fitted again without
+    for (size_t j = 0; j < k; ++j) refit.push_back(by_length[j].second);
+    // ...and those the linearised fit says hold it most (a near edge matched
+    // to a neighbouring line is not always among the longest).
+    if (pairs_among == 0 && integrity.leave_out_strongest > 0) {
+      std::vector<LineMatch> all;
+      for (const M4Match& m : fit.matches) all.push_back(m.match);
+      LinePoseOptions o = m2;
+      o.prior.reset();
+      const std::vector<Vector6> shifts = LeaveOneOutShifts(all, camera, fit.cam_from_world, o);
+      std::vector<std::pair<double, size_t>> by_pull;
+      for (size_t i = 0; i < n; ++i) {
+        if (std::find(refit.begin(), refit.end(), i) != refit.end() || !shifts[i].allFinite()) continue;
+        by_pull.push_back({shifts[i].head<3>().norm() / integrity.max_twin_shift_m +
+                               shifts[i].tail<3>().norm() * 180 / M_PI / std::max(1e-9, integrity.max_twin_shift_deg),
+                           i});
+      }
+      const size_t strongest = std::min(by_pull.size(), static_cast<size_t>(integrity.leave_out_strongest));
+      std::partial_sort(by_pull.begin(), by_pull.begin() + strongest, by_pull.end(),
+                        [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (size_t j = 0; j < strongest; ++j) refit.push_back(by_pull[j].second);
+    }
     std::vector<LineMatch> rest;
     auto without = [&](size_t a, size_t b) {
       rest.clear();
@@ -75,8 +97,7 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
       *deg = std::isfinite(*deg) ? std::max(*deg, shift.second) : shift.second;
     };
     std::vector<std::pair<double, size_t>> pull;  // a match's shift when left out, in units of the bound
-    for (size_t j = 0; j < k; ++j) {
-      const size_t i = by_length[j].second;
+    for (const size_t i : refit) {
       const auto shift = without(i, i);
       if (!shift) continue;
       keep_farthest(*shift, &s.leave_out_shift_m, &s.leave_out_shift_deg);

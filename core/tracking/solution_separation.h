@@ -55,8 +55,10 @@ std::string TwinsUncheckedReason(const SolutionSeparation& s, const IntegrityOpt
 // The separations of `fit` (a valid M4 outcome on `segments`). The twin refit
 // runs when some matches have a twin and at least integrity.min_twin_free_matches
 // others remain (fewer: TwinsUnchecked); the leave-one-out refits over
-// integrity.leave_out_longest matches when there are more than
-// min_twin_free_matches (over every match, and then over the pairs among the
+// integrity.leave_out_longest longest matches and the leave_out_strongest
+// others whose linearised leave-one-out moves the pose most
+// (LeaveOneOutShifts), when there are more than min_twin_free_matches
+// (over every match, and then over the pairs among the
 // leave_out_pairs_among that move the pose most alone, when
 // leave_out_pairs_among > 1). Nothing runs when
 // integrity is disabled or max_twin_shift_m is 0. `m2` is the M2 used for the

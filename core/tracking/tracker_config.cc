@@ -241,6 +241,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("integrity.max_twin_shift_deg", ULYSSE_REF(double, integrity.max_twin_shift_deg), 0, true));
     f.push_back(Int("integrity.min_twin_free_matches", ULYSSE_REF(int, integrity.min_twin_free_matches), 3));
     f.push_back(Int("integrity.leave_out_longest", ULYSSE_REF(int, integrity.leave_out_longest), 0));
+    f.push_back(Int("integrity.leave_out_strongest", ULYSSE_REF(int, integrity.leave_out_strongest), 0));
     f.push_back(Int("integrity.leave_out_pairs_among", ULYSSE_REF(int, integrity.leave_out_pairs_among), 0));
     f.push_back(Int("integrity.confirm_frames", ULYSSE_REF(int, integrity.confirm_frames), 0));
     f.push_back(Bool("integrity.odometry_prior", ULYSSE_REF(bool, integrity.odometry_prior)));

@@ -132,6 +132,11 @@ struct IntegrityOptions {
   // longest matches in turn (a long line matched to a neighbouring edge has
   // no twin); checked with more than min_twin_free_matches matches (0: never).
   int leave_out_longest = 3;
+  // ...and of the leave_out_strongest others that hold it most, by the
+  // linearised fit (LeaveOneOutShifts): a near edge matched to a neighbouring
+  // line moves the pose along a corridor without being among the longest
+  // (corridor-560, frame 9: OK 7.6 cm off). 0: the longest only.
+  int leave_out_strongest = 3;
   // A pose the image alone must hold (global localization, which no odometry
   // vets) is also fitted without each pair among the leave_out_pairs_among
   // matches that move it most alone (every match left out in turn then):

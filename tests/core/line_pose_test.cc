@@ -295,6 +295,58 @@ TEST(LinePose, PlanarRecoversPlanarMotionAndKeepsTiltAndHeight) {
   }
 }
 
+// ------------------------------------------------------- leave one out
+
+// The linearised pose without each match (one Gauss-Newton step from the fit
+// of all) agrees with the pose fitted again without it, free and planar, with
+// one match paired with a wrong segment: both name the same match as the one
+// that moves the pose most (what the tracker refits without).
+TEST(LinePose, LeaveOneOutShiftsAgreeWithRefitsAndFindTheWrongMatch) {
+  std::mt19937 rng(53);
+  for (const bool planar : {false, true}) {
+    SCOPED_TRACE(planar ? "planar" : "free");
+    for (int t = 0; t < 10; ++t) {
+      SyntheticLineProblem p = MakeProblem(rng, 12, 0.3);
+      // One wrong match: its segment moved 6 px sideways.
+      LineMatch& wrong = p.matches[t % p.matches.size()];
+      const Vector2 d = (wrong.s2 - wrong.s1).normalized();
+      wrong.s1 += 6 * Vector2(-d.y(), d.x());
+      wrong.s2 += 6 * Vector2(-d.y(), d.x());
+      LinePoseOptions o;
+      o.planar = planar;
+      const LinePoseSummary all = EstimateLinePose(p.matches, p.camera, p.cam_from_world, o);
+      ASSERT_TRUE(all.converged) << all.message;
+      const std::vector<Vector6> shifts = LeaveOneOutShifts(p.matches, p.camera, all.cam_from_world, o);
+      ASSERT_EQ(shifts.size(), p.matches.size());
+      size_t strongest_linear = 0, strongest_exact = 0;
+      double most_linear = -1, most_exact = -1;
+      for (size_t i = 0; i < p.matches.size(); ++i) {
+        ASSERT_TRUE(shifts[i].allFinite());
+        std::vector<LineMatch> rest = p.matches;
+        rest.erase(rest.begin() + static_cast<long>(i));
+        const LinePoseSummary without = EstimateLinePose(rest, p.camera, all.cam_from_world, o);
+        ASSERT_TRUE(without.converged) << without.message;
+        const Rigid3 a = all.cam_from_world.Inverse(), b = without.cam_from_world.Inverse();
+        const double exact_m = PositionDistance(a, b), exact_deg = RotationDistanceDeg(a, b);
+        const double linear_m = shifts[i].head<3>().norm(), linear_deg = Rad2Deg(shifts[i].tail<3>().norm());
+        EXPECT_NEAR(linear_m, exact_m, 0.1 * exact_m + 1e-4) << "match " << i;
+        EXPECT_NEAR(linear_deg, exact_deg, 0.1 * exact_deg + 1e-3) << "match " << i;
+        // In units of the tracker's bound (2.5 cm, 0.5 deg).
+        const double pull_linear = linear_m / 0.025 + linear_deg / 0.5, pull_exact = exact_m / 0.025 + exact_deg / 0.5;
+        if (pull_linear > most_linear) {
+          most_linear = pull_linear;
+          strongest_linear = i;
+        }
+        if (pull_exact > most_exact) {
+          most_exact = pull_exact;
+          strongest_exact = i;
+        }
+      }
+      EXPECT_EQ(strongest_linear, strongest_exact);
+    }
+  }
+}
+
 // ------------------------------------------------------- fixed iterations
 
 TEST(LinePose, FixedNumberOfIterationsFromAGivenPose) {

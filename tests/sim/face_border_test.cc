@@ -173,15 +173,12 @@ TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
     SCOPED_TRACE("max_gap_px " + std::to_string(max_gap_px));
     TrackerConfig config;
     config.face_border.max_gap_px = max_gap_px;
-    auto localizer = run.MakeLocalizer(config);
-    localizer->Reset(run.sequence().initial_world_from_cam.value());
     int ok = 0, wrong_ok = 0;
-    for (size_t i = 0; i < run.size(); ++i) {
-      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
-      if (r.status != TrackStatus::kOk) continue;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      if (r.status != TrackStatus::kOk) return;
       ++ok;
       if (!run.Right(r.world_from_cam, i)) ++wrong_ok;
-    }
+    });
     EXPECT_GE(ok, 10);
     if (max_gap_px > 12) {
       EXPECT_EQ(wrong_ok, 0);

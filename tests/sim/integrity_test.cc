@@ -139,18 +139,15 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
     SCOPED_TRACE(coast ? "dead reckoning on" : "dead reckoning off");
     TrackerConfig config;
     if (!coast) config.coast.max_frames = 0;
-    auto localizer = run.MakeLocalizer(config);
-    localizer->Reset(run.sequence().initial_world_from_cam.value());
     int coasted = 0, lost = 0;
-    for (size_t i = 0; i < run.size(); ++i) {
-      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    auto localizer = run.Track(config, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
       if (r.status == TrackStatus::kOk) {
         EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
       }
       if (r.status == TrackStatus::kLost) {
         ++lost;
-        continue;
+        return;
       }
       if (r.path == "odometry") {
         ++coasted;
@@ -163,7 +160,7 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
         EXPECT_FALSE(r.relocalization.has_value());
       }
       EXPECT_TRUE(run.Right(r.world_from_cam, i));
-    }
+    });
     if (coast) {
       EXPECT_GE(coasted, 1);
       EXPECT_EQ(lost, 0);
@@ -214,21 +211,18 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
   options.odometry_scale = 1.0;
   const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-530", options);
   const TrackerConfig config;
-  auto localizer = run.MakeLocalizer(config);
-  localizer->Reset(run.sequence().initial_world_from_cam.value());
   int blank = 0, coasted_blank = 0, in_a_row = 0;
-  for (size_t i = 0; i < run.size(); ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  run.Track(config, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
     if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
     in_a_row = r.path == "odometry" ? in_a_row + 1 : 0;
     EXPECT_LE(in_a_row, config.coast.max_frames);
-    if (r.segments >= 3) continue;
+    if (r.segments >= 3) return;
     ++blank;
     EXPECT_NE(r.status, TrackStatus::kOk);
     if (r.path != "odometry") {
       EXPECT_EQ(r.status, TrackStatus::kLost);
-      continue;
+      return;
     }
     ++coasted_blank;
     EXPECT_EQ(r.status, TrackStatus::kDegraded);
@@ -236,7 +230,7 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
     EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
     EXPECT_GT(r.integrity.position_sigma_m, 0);
     EXPECT_TRUE(run.Right(r.world_from_cam, i));
-  }
+  });
   EXPECT_GE(blank, 6) << "the fixture no longer faces the wall";
   EXPECT_GE(coasted_blank, 3);
   EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
@@ -252,7 +246,9 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
 // unique: confirmed by 2 consistent frames only, it was OK 4.6 m off for 71
 // frames; now it is unverified. By default (0.5) the answer is AMBIGUOUS.
 // The refusals came from the calibration's start at its range's middle; the
-// scale search (next test) mends them, so this test goes without it.
+// scale search (next test) mends them, so this test goes without it, and
+// with the parallel-line limit of the day it was found (12 px; at 16 the
+// same run's global searches are ambiguous instead, no copy unique).
 TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
   sim::RunOptions options;
   options.frames = 24;
@@ -263,17 +259,15 @@ TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
     SCOPED_TRACE("symmetric_ambiguity_ratio " + std::to_string(copy_threshold));
     TrackerConfig config;
     config.odometry.scale_search_steps = 1;
+    config.face_border.max_gap_px = 12;
     config.relocalization.symmetric_ambiguity_ratio = copy_threshold;
-    auto localizer = run.MakeLocalizer(config);
-    localizer->Reset(run.sequence().initial_world_from_cam.value());
     int relocalized_wrong = 0, doubted = 0;
-    for (size_t i = 0; i < run.size(); ++i) {
-      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    run.Track(config, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
       if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
       if (r.path == "global" && !run.Right(r.world_from_cam, i)) ++relocalized_wrong;
       doubted += r.reason.find("from a symmetric copy explaining half as much") != std::string::npos;
-    }
+    });
     if (copy_threshold > 0.5) {
       EXPECT_GE(relocalized_wrong, 1) << "the fixture no longer relocalizes to the copy";
       EXPECT_GE(doubted, 3);
@@ -300,25 +294,56 @@ TEST(IntegrityGate, AnOdometryOverReportingByHalfIsCalibratedFromItsFirstStep) {
     SCOPED_TRACE("scale_search_steps " + std::to_string(search_steps));
     TrackerConfig config;
     config.odometry.scale_search_steps = search_steps;
-    auto localizer = run.MakeLocalizer(config);
-    localizer->Reset(run.sequence().initial_world_from_cam.value());
     int right_frames = 0, early_ok_right = 0;
     double scale = 0;
-    for (size_t i = 0; i < run.size(); ++i) {
-      const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+    run.Track(config, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
       const bool right = run.Right(r.world_from_cam, i);
       if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
       right_frames += r.status != TrackStatus::kLost && right;
       if (i >= 1 && i <= 7) early_ok_right += r.status == TrackStatus::kOk && right;
       scale = r.integrity.odometry_scale;
-    }
+    });
     if (search_steps > 1) {
       EXPECT_EQ(right_frames, static_cast<int>(run.size()));
       EXPECT_EQ(early_ok_right, 7);
       EXPECT_NEAR(scale, 1.0 / 1.5, 0.03);
     } else {
       EXPECT_EQ(early_ok_right, 0) << "the fixture no longer needs the search";
+    }
+  }
+}
+
+// A pose that rests on one match is not OK, whether or not that match is
+// among the longest: on corridor-560 (a generated site kept as a fixture)
+// frame 9 slides 7.6 cm along the corridor on a near edge's match that is not
+// among the 3 longest lines; without it the pose moves 5.5 cm. The
+// linearised leave-one-out finds it among the 3 that hold the pose most
+// (integrity.leave_out_strongest); with 0 (the longest only, as before)
+// frame 9 was OK 7.6 cm off.
+TEST(IntegrityGate, APoseThatRestsOnOneMatchIsNotOkThoughTheMatchIsShort) {
+  sim::RunOptions options;
+  options.frames = 12;
+  options.seed = 1061;
+  options.odometry_scale = 0.75;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/corridor-560", options);
+  for (const int strongest : {TrackerConfig{}.integrity.leave_out_strongest, 0}) {
+    SCOPED_TRACE("leave_out_strongest " + std::to_string(strongest));
+    TrackerConfig config;
+    config.integrity.leave_out_strongest = strongest;
+    int ok = 0, wrong_ok = 0, held_by_one = 0;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      ok += r.status == TrackStatus::kOk;
+      wrong_ok += r.status == TrackStatus::kOk && !run.Right(r.world_from_cam, i);
+      held_by_one += r.reason.find("the pose rests on one of its matches") != std::string::npos;
+    });
+    EXPECT_GE(ok, 5);
+    if (strongest > 0) {
+      EXPECT_EQ(wrong_ok, 0);
+      EXPECT_GE(held_by_one, 1);
+    } else {
+      EXPECT_GE(wrong_ok, 1) << "the fixture no longer needs the strongest matches left out";
     }
   }
 }
@@ -334,11 +359,8 @@ TEST(IntegrityGate, NoisyFitsOfThePredictedViewDoNotStartAGlobalSearch) {
   const SimulatedRun run("airlock", options);
   TrackerConfig config;
   config.status.max_error_ok_px = 0.01;
-  auto localizer = run.MakeLocalizer(config);
-  localizer->Reset(run.sequence().initial_world_from_cam.value());
   int refused_noisy = 0;
-  for (size_t i = 0; i < run.size(); ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  auto localizer = run.Track(config, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
     EXPECT_NE(r.status, TrackStatus::kOk);
     EXPECT_NE(r.status, TrackStatus::kLost);
@@ -349,7 +371,7 @@ TEST(IntegrityGate, NoisyFitsOfThePredictedViewDoNotStartAGlobalSearch) {
     EXPECT_NE(r.reason.find("mean error"), std::string::npos);
     EXPECT_TRUE(run.Right(r.world_from_cam, i));
     ++refused_noisy;
-  }
+  });
   EXPECT_EQ(refused_noisy, static_cast<int>(run.size()));
   EXPECT_EQ(localizer->state().consecutive_unfused, static_cast<int>(run.size()));
   EXPECT_EQ(localizer->state().unfused_doubtful, 0);
@@ -375,12 +397,9 @@ TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
   options.odometry_scale = 0.75;
   options.kidnaps = {{15, 32}};
   const SimulatedRun run("airlock", options);
-  auto localizer = run.MakeLocalizer();
-  localizer->Reset(run.sequence().initial_world_from_cam.value());
   int first_right_after = -1, ok_before = 0;
   bool ok_just_before = false;
-  for (size_t i = 0; i < run.size(); ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  run.Track(TrackerConfig{}, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
     const bool right = run.Right(r.world_from_cam, i);
     if (r.status == TrackStatus::kOk) {
@@ -398,7 +417,7 @@ TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
     if (i > 15 && first_right_after < 0 && r.status == TrackStatus::kOk && right) {
       first_right_after = static_cast<int>(i) - 14;
     }
-  }
+  });
   EXPECT_GE(ok_before, 10) << "of 15 before the carry";
   EXPECT_TRUE(ok_just_before) << "the frame before the carry was not OK: the test shows nothing";
   ASSERT_GT(first_right_after, 0) << "never OK again";

@@ -64,6 +64,16 @@ class SimulatedRun {
     if (const std::optional<CameraLevel> level = CameraLevelOfSequence(sequence_)) localizer->SetCameraLevel(*level);
     return localizer;
   }
+  // Tracks every frame from the initial pose, with its odometry, as `ulysse
+  // track --init pose` does; visit(frame index, result) after each step.
+  // Returns the localizer, in its state after the last frame.
+  template <typename Visit>
+  std::unique_ptr<Localizer> Track(const TrackerConfig& config, Visit visit) const {
+    auto localizer = MakeLocalizer(config);
+    localizer->Reset(sequence_.initial_world_from_cam.value());
+    for (size_t i = 0; i < size(); ++i) visit(i, localizer->Step(Image(i), OdometryOf(i), sequence_.frames[i].timestamp));
+    return localizer;
+  }
   // Within 5 cm and 1 degree of the truth of frame i.
   bool Right(const Rigid3& world_from_cam, size_t i) const {
     return PositionDistance(world_from_cam, Truth(i)) <= 0.05 && RotationDistanceDeg(world_from_cam, Truth(i)) <= 1.0;
