@@ -1303,4 +1303,3 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
 }
 
 }  // namespace ulysse
-
