@@ -20,8 +20,13 @@ constexpr double kMinCalibrationTurnDeg = 0.2;
 struct ScalePrior {
   double mean, information;
 };
+// True / odometry motion: 1/scale_max..1/scale_min.
+std::pair<double, double> ScaleRangeOf(const OdometryErrorModel& m) {
+  return {1.0 / std::max(m.scale_max, 1e-6), 1.0 / std::max(m.scale_min, 1e-6)};
+}
+
 ScalePrior MakeScalePrior(const OdometryErrorModel& m) {
-  const double lo = 1.0 / std::max(m.scale_max, 1e-6), hi = 1.0 / std::max(m.scale_min, 1e-6);  // ScaleRange
+  const auto [lo, hi] = ScaleRangeOf(m);
   const double sigma = std::max(1e-3, (hi - lo) / 4.0);
   return {0.5 * (lo + hi), 1.0 / (sigma * sigma)};
 }
@@ -66,9 +71,7 @@ void MotionFilter::Reset(const Rigid3& world_from_cam, const Matrix6& covariance
   state_.distance_since_fused_m = 0;
 }
 
-std::pair<double, double> MotionFilter::ScaleRange() const {
-  return {1.0 / std::max(odometry_.scale_max, 1e-6), 1.0 / std::max(odometry_.scale_min, 1e-6)};
-}
+std::pair<double, double> MotionFilter::ScaleRange() const { return ScaleRangeOf(odometry_); }
 bool MotionFilter::TranslationScaleLearnt() const {
   return state_.translation_information >= 2 * MakeScalePrior(odometry_).information;
 }
