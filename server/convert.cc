@@ -305,6 +305,7 @@ void FromStepResult(const StepResult& r, v1::Localization* out) {
   if (std::isfinite(f.odometry_rotation_scale)) g->set_odometry_rotation_scale(f.odometry_rotation_scale);
   g->set_confirming(f.confirming);
   g->set_twin_matches(f.twin_matches);
+  g->set_scale_search_starts(f.scale_search_starts);
   if (std::isfinite(f.twin_shift_m)) g->set_twin_shift_m(f.twin_shift_m);
   if (std::isfinite(f.twin_shift_deg)) g->set_twin_shift_deg(f.twin_shift_deg);
   if (std::isfinite(f.leave_out_shift_m)) g->set_leave_out_shift_m(f.leave_out_shift_m);
@@ -328,6 +329,7 @@ IntegrityFigures ToIntegrityFigures(const v1::Integrity& g) {
   f.rivals_checked = g.rivals_checked();
   f.confirming = g.confirming();
   f.twin_matches = g.twin_matches();
+  f.scale_search_starts = g.scale_search_starts();
   if (g.has_twin_shift_m()) f.twin_shift_m = g.twin_shift_m();
   if (g.has_twin_shift_deg()) f.twin_shift_deg = g.twin_shift_deg();
   if (g.has_leave_out_shift_m()) f.leave_out_shift_m = g.leave_out_shift_m();

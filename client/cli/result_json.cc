@@ -40,6 +40,7 @@ nlohmann::json IntegrityJson(const StepResult& r) {
                       {"odometry_rotation_scale", Number(f.odometry_rotation_scale)},
                       {"confirming", f.confirming},
                       {"twin_matches", f.twin_matches},
+                      {"scale_search_starts", f.scale_search_starts},
                       {"twin_shift_m", Number(f.twin_shift_m)},
                       {"twin_shift_deg", Number(f.twin_shift_deg)},
                       {"leave_out_shift_m", Number(f.leave_out_shift_m)},

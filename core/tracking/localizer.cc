@@ -871,6 +871,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // which make the prediction: the belief moved by them, its uncertainty the
   // same, so that M2's prior does not pull the image towards the range's middle.
   if (search_scale) {
+    result.integrity.scale_search_starts =
+        1 + static_cast<int>(search_translation_scales.size() * search_rotation_scales.size());
     M4Outcome best = run_m4(predicted, m4);
     double to_beat = best.valid ? kScaleSearchGain * best.support_px : 0;
     for (const double ks : search_translation_scales) {

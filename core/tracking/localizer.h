@@ -82,6 +82,9 @@ struct IntegrityFigures {
   double leave_out_shift_m = kNaN, leave_out_shift_deg = kNaN;
   // Odometry calibration (true / odometry motion).
   double odometry_scale = kNaN, odometry_rotation_scale = kNaN;
+  // M4 starts tried to find this step's odometry scale, not learnt yet
+  // (odometry.scale_search_steps; 0: the calibration's scale predicted it).
+  int scale_search_starts = 0;
   bool fused = false;               // the estimate was accepted into the track
   int confirming = 0;               // frames still needed to confirm a relocalization
 };

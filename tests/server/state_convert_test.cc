@@ -2,6 +2,7 @@
 // candidates have gathered survives the store (a restart, a failover) intact.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "server/convert.h"
@@ -54,6 +55,34 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   FromLocalizerState(state, &stored);
   ASSERT_TRUE(ToLocalizerState(stored, &back, &error)) << error;
   EXPECT_FALSE(back.candidates_complete);
+}
+
+// The integrity figures a Localization carries are those that decided the
+// step: counts and figures read back as they were, an unset figure absent.
+TEST(StateConvert, IntegrityFiguresReadBackAsTheyWere) {
+  StepResult step;
+  step.status = TrackStatus::kOk;
+  IntegrityFigures& f = step.integrity;
+  f.fused = true;
+  f.from_odometry = true;
+  f.innovation_sigma = 1.5;
+  f.odometry_scale = 0.667;
+  f.twin_matches = 3;
+  f.leave_out_shift_m = 0.004;
+  f.scale_search_starts = 26;
+  v1::Localization out;
+  FromStepResult(step, &out);
+  EXPECT_EQ(out.integrity().scale_search_starts(), 26);
+  const IntegrityFigures back = ToIntegrityFigures(out.integrity());
+  EXPECT_TRUE(back.fused);
+  EXPECT_TRUE(back.from_odometry);
+  EXPECT_DOUBLE_EQ(back.innovation_sigma, 1.5);
+  EXPECT_DOUBLE_EQ(back.odometry_scale, 0.667);
+  EXPECT_EQ(back.twin_matches, 3);
+  EXPECT_DOUBLE_EQ(back.leave_out_shift_m, 0.004);
+  EXPECT_EQ(back.scale_search_starts, 26);
+  EXPECT_FALSE(out.integrity().has_rival_ratio()) << "an unset figure is absent";
+  EXPECT_TRUE(std::isnan(back.rival_ratio));
 }
 
 }  // namespace

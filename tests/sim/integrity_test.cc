@@ -302,6 +302,16 @@ TEST(IntegrityGate, AnOdometryOverReportingByHalfIsCalibratedFromItsFirstStep) {
       if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
       right_frames += r.status != TrackStatus::kLost && right;
       if (i >= 1 && i <= 7) early_ok_right += r.status == TrackStatus::kOk && right;
+      // The search runs on the first step only (it teaches the scale), from
+      // the calibration's start and the 5 scales (of the distance, times 5
+      // of the heading when the step turns).
+      if (search_steps > 1 && i == 1) {
+        EXPECT_TRUE(r.integrity.scale_search_starts == 1 + search_steps ||
+                    r.integrity.scale_search_starts == 1 + search_steps * search_steps)
+            << r.integrity.scale_search_starts;
+      } else {
+        EXPECT_EQ(r.integrity.scale_search_starts, 0);
+      }
       scale = r.integrity.odometry_scale;
     });
     if (search_steps > 1) {
