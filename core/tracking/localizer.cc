@@ -447,33 +447,21 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   if (!predicted.IsFinite()) predicted = previous;
   const bool from_odometry = step_motion && step_motion->from_odometry;
   result.integrity.from_odometry = from_odometry;
-  // The scales to try for this step's odometry while the calibration has
-  // not learnt them (OdometryErrorModel::scale_search_steps); one each when
-  // learnt or when the step hardly moves that way.
-  std::vector<double> search_translation_scales{filter_.TranslationScale()};
-  std::vector<double> search_rotation_scales{filter_.RotationScale()};
-  if (from_odometry && state_.previous_fused && filter_.state().valid && cfg.odometry.scale_search_steps > 1) {
-    const int n = cfg.odometry.scale_search_steps;
-    const auto [lo, hi] = filter_.ScaleRange();
-    auto range = [&, lo = lo, hi = hi]() {
-      std::vector<double> v;
-      for (int i = 0; i < n; ++i) v.push_back(lo + (hi - lo) * i / (n - 1));
-      return v;
-    };
-    // Steps that teach the scale (as much as its prior) are the ones where
-    // it matters; only at the start, before a step has taught the distance:
-    // later the image's pose would make the prediction of a step the odometry
-    // should vet (warehouse-515 at 50 %: a turn after 12 straight frames).
-    const bool starting = !filter_.TranslationScaleLearnt();
-    if (starting && robot_motion->translation.norm() >= kScaleTeachingStepM) {
-      search_translation_scales = range();
-    }
-    if (starting && !filter_.RotationScaleLearnt() &&
-        Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >= kScaleTeachingTurnDeg) {
-      search_rotation_scales = range();
-    }
+  // Whether this step's odometry scale is searched (distance, heading)
+  // while the calibration has not learnt it (OdometryErrorModel::
+  // scale_search_steps). Steps that teach the scale (as much as its prior)
+  // are the ones where it matters; only at the start, before a step has
+  // taught the distance: later the image's pose would make the prediction of
+  // a step the odometry should vet (warehouse-515 at 50 %: a turn after 12
+  // straight frames).
+  bool search_translation = false, search_rotation = false;
+  if (from_odometry && state_.previous_fused && filter_.state().valid && cfg.odometry.scale_search_steps > 1 &&
+      !filter_.TranslationScaleLearnt()) {
+    search_translation = robot_motion->translation.norm() >= kScaleTeachingStepM;
+    search_rotation = !filter_.RotationScaleLearnt() &&
+                      Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >= kScaleTeachingTurnDeg;
   }
-  const bool search_scale = search_translation_scales.size() > 1 || search_rotation_scales.size() > 1;
+  const bool search_scale = search_translation || search_rotation;
 
 
   auto finish = [&]() {
@@ -871,12 +859,23 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // which make the prediction: the belief moved by them, its uncertainty the
   // same, so that M2's prior does not pull the image towards the range's middle.
   if (search_scale) {
-    result.integrity.scale_search_starts =
-        1 + static_cast<int>(search_translation_scales.size() * search_rotation_scales.size());
+    // The scales tried: scale_search_steps over the range where searched,
+    // else the calibration's.
+    auto scales = [&](bool searched, double calibrated) {
+      if (!searched) return std::vector<double>{calibrated};
+      const int n = cfg.odometry.scale_search_steps;
+      const auto [lo, hi] = filter_.ScaleRange();
+      std::vector<double> v;
+      for (int i = 0; i < n; ++i) v.push_back(lo + (hi - lo) * i / (n - 1));
+      return v;
+    };
+    const std::vector<double> translation_scales = scales(search_translation, filter_.TranslationScale());
+    const std::vector<double> rotation_scales = scales(search_rotation, filter_.RotationScale());
+    result.integrity.scale_search_starts = 1 + static_cast<int>(translation_scales.size() * rotation_scales.size());
     M4Outcome best = run_m4(predicted, m4);
     double to_beat = best.valid ? kScaleSearchGain * best.support_px : 0;
-    for (const double ks : search_translation_scales) {
-      for (const double kr : search_rotation_scales) {
+    for (const double ks : translation_scales) {
+      for (const double kr : rotation_scales) {
         const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr);
         M4Outcome e = run_m4(previous * m.prev_cam_from_cam, m4);
         if (!e.valid || e.support_px <= to_beat) continue;

@@ -61,6 +61,10 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
     const size_t k = pairs_among > 0 ? n : std::min(n, static_cast<size_t>(integrity.leave_out_longest));
     std::partial_sort(by_length.begin(), by_length.begin() + k, by_length.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
+    // A shift as a pull: in units of the separation bound.
+    auto in_bound_units = [&](double m, double deg) {
+      return m / integrity.max_twin_shift_m + deg / std::max(1e-9, integrity.max_twin_shift_deg);
+    };
     std::vector<size_t> refit;  // the matches the pose is fitted again without
     for (size_t j = 0; j < k; ++j) refit.push_back(by_length[j].second);
     // ...and those the linearised fit says hold it most (a near edge matched
@@ -74,9 +78,7 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
       std::vector<std::pair<double, size_t>> by_pull;
       for (size_t i = 0; i < n; ++i) {
         if (std::find(refit.begin(), refit.end(), i) != refit.end() || !shifts[i].allFinite()) continue;
-        by_pull.push_back({shifts[i].head<3>().norm() / integrity.max_twin_shift_m +
-                               shifts[i].tail<3>().norm() * 180 / M_PI / std::max(1e-9, integrity.max_twin_shift_deg),
-                           i});
+        by_pull.push_back({in_bound_units(shifts[i].head<3>().norm(), Rad2Deg(shifts[i].tail<3>().norm())), i});
       }
       const size_t strongest = std::min(by_pull.size(), static_cast<size_t>(integrity.leave_out_strongest));
       std::partial_sort(by_pull.begin(), by_pull.begin() + strongest, by_pull.end(),
@@ -101,9 +103,7 @@ SolutionSeparation MeasureSolutionSeparation(const M4Outcome& fit, const std::ve
       const auto shift = without(i, i);
       if (!shift) continue;
       keep_farthest(*shift, &s.leave_out_shift_m, &s.leave_out_shift_deg);
-      pull.push_back({shift->first / integrity.max_twin_shift_m +
-                          shift->second / std::max(1e-9, integrity.max_twin_shift_deg),
-                      i});
+      pull.push_back({in_bound_units(shift->first, shift->second), i});
     }
     const size_t m = std::min(pull.size(), pairs_among);
     std::partial_sort(pull.begin(), pull.begin() + m, pull.end(),

@@ -236,6 +236,19 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
   EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
 }
 
+// The generated warehouse-539 (a fixture) with an odometry that reports 150 %
+// of the motion, 24 frames: rendered once for the tests that read it.
+const SimulatedRun& Warehouse539OverReportingByHalf() {
+  static const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", [] {
+    sim::RunOptions options;
+    options.frames = 24;
+    options.seed = 2050;
+    options.odometry_scale = 1.5;
+    return options;
+  }());
+  return run;
+}
+
 // A relocalization that one image told from its symmetric copy is tested
 // against that copy over the next frames before it may be OK. The generated
 // warehouse-539 with an odometry that over-reports by half: the track is
@@ -250,11 +263,7 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
 // with the parallel-line limit of the day it was found (12 px; at 16 the
 // same run's global searches are ambiguous instead, no copy unique).
 TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
-  sim::RunOptions options;
-  options.frames = 24;
-  options.seed = 2050;
-  options.odometry_scale = 1.5;
-  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", options);
+  const SimulatedRun& run = Warehouse539OverReportingByHalf();
   for (const double copy_threshold : {0.75, TrackerConfig{}.relocalization.symmetric_ambiguity_ratio}) {
     SCOPED_TRACE("symmetric_ambiguity_ratio " + std::to_string(copy_threshold));
     TrackerConfig config;
@@ -285,11 +294,7 @@ TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
 // (frames 2-8 OK), and the scale is learnt. Without the search (the run of
 // the test above) frames 2-8 are not OK and right.
 TEST(IntegrityGate, AnOdometryOverReportingByHalfIsCalibratedFromItsFirstStep) {
-  sim::RunOptions options;
-  options.frames = 24;
-  options.seed = 2050;
-  options.odometry_scale = 1.5;
-  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-539", options);
+  const SimulatedRun& run = Warehouse539OverReportingByHalf();
   for (const int search_steps : {TrackerConfig{}.odometry.scale_search_steps, 1}) {
     SCOPED_TRACE("scale_search_steps " + std::to_string(search_steps));
     TrackerConfig config;
