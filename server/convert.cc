@@ -392,6 +392,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   FromRigid3(s.last_motion, out->mutable_last_motion());
   out->set_consecutive_lost(s.consecutive_lost);
   out->set_coasted_frames(s.coasted_frames);
+  out->set_weakly_refused(s.weakly_refused);
   out->set_steps(s.steps);
   out->set_reset_pending(s.reset_pending);
   auto* f = out->mutable_filter();
@@ -462,6 +463,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   if (!ToRigid3(s.last_motion(), "state.last_motion", &state.last_motion, error)) return false;
   state.consecutive_lost = s.consecutive_lost();
   state.coasted_frames = s.coasted_frames();
+  state.weakly_refused = s.weakly_refused();
   state.steps = s.steps();
   state.reset_pending = s.reset_pending();
   // A state written before the integrity fields has no filter: it starts

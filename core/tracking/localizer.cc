@@ -312,14 +312,32 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
   const bool candidates = result.status == RelocalizeStatus::kAmbiguous ||
                           (result.status == RelocalizeStatus::kFailed && result.only_imprecise);
   if (candidates && !result.hypotheses.empty()) {
-    // The poses that explain the image about as well as the best are told
-    // apart over the next frames (a lone imprecise one: checked over them).
-    state_.candidates.clear();
     const double best = result.hypotheses.front().score;
     // What the track still believes weighs in: a candidate the belief
     // excludes starts behind, so that a symmetric copy far from where the
     // odometry puts the robot needs clearly better images to be adopted.
     const double gate = filter_.InnovationGate(config_.integrity.innovation_gate_z);
+    auto believed = [&](const PoseHypothesis& h) {
+      return filter_.state().valid &&
+             filter_.Innovation(BringToPresent(h.world_from_cam, at_step), result.covariance) <= gate;
+    };
+    // On the odometry alone, candidates end the stretch only when they show
+    // a place well (the best with the matches an OK pose needs) and none of
+    // them is the belief: in a view too poor to fix the pose the search's
+    // candidates were often all wrong (hall-601: 4 candidates 2-4 m off,
+    // the belief 5 cm off the truth, the best with 4-6 matches); a robot
+    // carried elsewhere shows its new place.
+    if (state_.coasted_frames > 0) {
+      const bool shows_a_place = result.hypotheses.front().matches >= config_.status.min_matches_ok;
+      const bool keeps_the_belief =
+          std::any_of(result.hypotheses.begin(), result.hypotheses.end(), [&](const PoseHypothesis& h) {
+            return h.score >= kCandidateShare * best && believed(h);
+          });
+      if (!shows_a_place || keeps_the_belief) return;
+    }
+    // The poses that explain the image about as well as the best are told
+    // apart over the next frames (a lone imprecise one: checked over them).
+    state_.candidates.clear();
     // Complete: no hypothesis with the share is left out for their number.
     const size_t sharing = static_cast<size_t>(
         std::count_if(result.hypotheses.begin(), result.hypotheses.end(),
@@ -327,9 +345,8 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
     state_.candidates_complete = sharing <= kMaxCandidates;
     for (const PoseHypothesis& h : result.hypotheses) {
       if (h.score < kCandidateShare * best || state_.candidates.size() >= kMaxCandidates) break;
-      const Rigid3 pose = BringToPresent(h.world_from_cam, at_step);
-      const bool believed = filter_.state().valid && filter_.Innovation(pose, result.covariance) <= gate;
-      state_.candidates.push_back({pose, believed ? 0.0 : std::log(kCandidateDecision), 0});
+      state_.candidates.push_back(
+          {BringToPresent(h.world_from_cam, at_step), believed(h) ? 0.0 : std::log(kCandidateDecision), 0});
     }
     return;
   }
@@ -372,6 +389,7 @@ void Localizer::StartTrack() {
   state_.last_motion = Rigid3();
   state_.consecutive_lost = 0;
   state_.coasted_frames = 0;
+  state_.weakly_refused = false;
   state_.consecutive_unfused = 0;
   state_.unfused_doubtful = 0;
   state_.previous_fused = false;
@@ -500,6 +518,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.status = TrackStatus::kLost;
     ++state_.consecutive_lost;
     state_.coasted_frames = 0;
+    state_.weakly_refused = false;
     ++state_.unfused_doubtful;
   };
   auto lost = [&](const std::string& reason) {
@@ -514,13 +533,14 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const CoastOptions& co = cfg.coast;
     const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
                              state_.unverified_remaining == 0 && state_.confirm_remaining == 0 &&
-                             (state_.previous_fused || state_.coasted_frames > 0);
+                             (state_.previous_fused || state_.coasted_frames > 0 || state_.weakly_refused);
     const bool view_agrees = seen.first < co.max_visible_edges && seen.second >= co.min_matched_fraction * seen.first;
     if (init || !from_odometry || !belief_held || !view_agrees || state_.coasted_frames >= co.max_frames ||
         filter_.PositionSigma() > co.max_position_sigma_m) {
       return false;
     }
     ++state_.coasted_frames;
+    state_.weakly_refused = false;
     state_.status = TrackStatus::kDegraded;
     leave_unfused();
     result.status = TrackStatus::kDegraded;
@@ -668,6 +688,22 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
     relocalize_here(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
                               : std::to_string(state_.consecutive_unfused) + " frames refused");
+  };
+
+  // A stretch on the odometry alone searches as LOST frames do: a robot
+  // carried into a poor view shows its new place to the search. An answer
+  // that keeps the belief among its candidates lets the stretch go on
+  // (AcceptRelocalization); a unique one, or candidates that all exclude
+  // the belief, end it.
+  auto search_while_coasting = [&]() {
+    const RelocalizationOptions& ro = cfg.relocalization;
+    if (ro.mode == "off" || state_.coasted_frames < ro.after_lost_frames) return;
+    if (ro.mode == "deferred") {
+      result.wants_relocalization = true;
+      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
+      return;
+    }
+    relocalize_here(std::to_string(state_.coasted_frames) + " frames on the odometry alone");
   };
 
   // Telling apart an ambiguous relocalization's candidates: each is moved by
@@ -1023,13 +1059,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // No fix: M4 found no pose, or one of a few matches fitted too poorly to be tracked.
     const bool no_fix = !chosen.valid || (static_cast<int>(chosen.matches.size()) < cfg.status.min_matches_ok &&
                                           chosen.summary.mean_error_px > cfg.status.max_error_tracked_px);
-    if (no_fix && at_prediction && coast(*at_prediction, why)) return finish();
+    if (no_fix && at_prediction && coast(*at_prediction, why)) {
+      search_while_coasting();
+      return finish();
+    }
     set_lost(why);
     // The belief moved by the odometry is the next frame's prediction.
     after_refusal();
     return finish();
   }
-  state_.coasted_frames = 0;
 
   // --- Integrity ---------------------------------------------------------
   const Clock::time_point t_integrity = Clock::now();
@@ -1272,6 +1310,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.previous_fused = true;
     state_.consecutive_unfused = 0;
     state_.unfused_doubtful = 0;
+    state_.coasted_frames = 0;
+    state_.weakly_refused = false;
     if (result.status == TrackStatus::kOk) {
       state_.has_trusted = true;
       state_.last_trusted = estimate;
@@ -1285,6 +1325,14 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     fill_from(chosen);
     result.status = TrackStatus::kDegraded;
     result.reason = reasons;
+    // A fit too weak to move the track that agrees with the belief leaves the
+    // belief dead-reckoned: it joins (or starts) a stretch on the odometry
+    // alone (CoastOptions). An image that contradicts the belief (inconsistent
+    // with the odometry, or a rival as good) ends the stretch.
+    const bool belief_stands = is_consistent && !ambiguous && from_odometry && !init &&
+                               (state_.previous_fused || state_.coasted_frames > 0 || state_.weakly_refused);
+    state_.weakly_refused = belief_stands;
+    if (!belief_stands) state_.coasted_frames = 0;
     state_.last_motion = Rigid3();
     state_.previous_fused = false;
     ++state_.consecutive_unfused;

@@ -162,7 +162,9 @@ struct LocalizerState {
   std::optional<Rigid3> last_odom_from_robot;  // last absolute odometry seen
   Rigid3 last_motion;                   // prev_cam_from_cam of the last step (constant velocity)
   int consecutive_lost = 0;
-  int coasted_frames = 0;               // DEGRADED in a row on the odometry alone (CoastOptions)
+  int coasted_frames = 0;               // DEGRADED on the odometry alone in this stretch (CoastOptions)
+  bool weakly_refused = false;          // the last step refused a fit too weak to move the track, of a
+                                        // belief that stood: the stretch goes on (or may start)
   long long steps = 0;
   // Integrity.
   MotionFilterState filter;             // the belief: prediction and its uncertainty

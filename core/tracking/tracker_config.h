@@ -238,9 +238,9 @@ struct RelocalizationOptions {
 // global search starts. An image that shows what the belief does not (many
 // predicted edges, few of them matched: a kidnap) is LOST as before.
 struct CoastOptions {
-  int max_frames = 5;                // frames in a row (0: never; LOST at once)
-  int max_visible_edges = 8;         // the belief must put fewer model edges than this in view...
-  double min_matched_fraction = 0.5; // ...and the image must show this share of them
+  int max_frames = 15;               // dead-reckoned frames in a stretch (0: never; LOST at once)
+  int max_visible_edges = 12;        // the belief must put fewer model edges than this in view...
+  double min_matched_fraction = 0.2; // ...and the image must show this share of them
   double max_position_sigma_m = 0.3; // the belief's sigma after the odometry's step, at most
 };
 

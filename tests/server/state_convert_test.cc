@@ -30,6 +30,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   state.unverified_remaining = 1;
   state.doubted_remaining = 2;
   state.relocalized_doubted_remaining = 1;
+  state.coasted_frames = 4;
+  state.weakly_refused = true;
 
   internal::LocalizerState stored;
   FromLocalizerState(state, &stored);
@@ -41,6 +43,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   EXPECT_EQ(back.unverified_remaining, 1);
   EXPECT_EQ(back.doubted_remaining, 2);
   EXPECT_EQ(back.relocalized_doubted_remaining, 1);
+  EXPECT_EQ(back.coasted_frames, 4);
+  EXPECT_TRUE(back.weakly_refused) << "a stored session goes on with its stretch on the odometry alone";
   for (size_t i = 0; i < 2; ++i) {
     const PoseCandidate& in = state.candidates[i];
     const PoseCandidate& out = back.candidates[i];

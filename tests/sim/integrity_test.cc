@@ -202,38 +202,104 @@ TEST(IntegrityGate, TooFewEdgesInViewIsDeadReckonedNotLost) {
 // A plain wall at arm's length (the generated airlock-530, frames 13-20):
 // the image shows 0-2 segments where the belief puts 2-5 model edges, a view
 // with too few edges like any other. Dead reckoning, right, for at most
-// coast.max_frames frames in a row, then LOST; never OK. (A black image where
-// the belief puts many edges stays LOST: LostReportsTheLastTrustedPoseAndItsAge.)
+// coast.max_frames frames in a stretch, then LOST; never OK. (A black image
+// where the belief puts many edges stays LOST: LostReportsTheLastTrustedPoseAndItsAge.)
 TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
   sim::RunOptions options;
   options.frames = 22;
   options.seed = 1060;
   options.odometry_scale = 1.0;
   const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-530", options);
-  const TrackerConfig config;
-  int blank = 0, coasted_blank = 0, in_a_row = 0;
-  run.Track(config, [&](size_t i, const StepResult& r) {
-    SCOPED_TRACE(Describe(r, i));
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
-    in_a_row = r.path == "odometry" ? in_a_row + 1 : 0;
-    EXPECT_LE(in_a_row, config.coast.max_frames);
-    if (r.segments >= 3) return;
-    ++blank;
-    EXPECT_NE(r.status, TrackStatus::kOk);
-    if (r.path != "odometry") {
-      EXPECT_EQ(r.status, TrackStatus::kLost);
-      return;
+  // By default every blank frame is dead-reckoned; with a stretch of at most
+  // 3, the rest are LOST.
+  for (const int max_frames : {TrackerConfig{}.coast.max_frames, 3}) {
+    SCOPED_TRACE("coast.max_frames " + std::to_string(max_frames));
+    TrackerConfig config;
+    config.coast.max_frames = max_frames;
+    int blank = 0, coasted_blank = 0, coasted = 0;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+        coasted = 0;
+      }
+      if (r.path == "odometry") ++coasted;
+      EXPECT_LE(coasted, max_frames);
+      if (r.segments >= 3) return;
+      ++blank;
+      EXPECT_NE(r.status, TrackStatus::kOk);
+      if (r.path != "odometry") {
+        EXPECT_EQ(r.status, TrackStatus::kLost);
+        return;
+      }
+      ++coasted_blank;
+      EXPECT_EQ(r.status, TrackStatus::kDegraded);
+      EXPECT_NE(r.reason.find("segments detected"), std::string::npos) << "the blank view is the reason";
+      EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
+      EXPECT_GT(r.integrity.position_sigma_m, 0);
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+    });
+    EXPECT_GE(blank, 6) << "the fixture no longer faces the wall";
+    if (max_frames >= blank) {
+      EXPECT_EQ(coasted_blank, blank);
+    } else {
+      EXPECT_LE(coasted_blank, max_frames);
+      EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
     }
-    ++coasted_blank;
-    EXPECT_EQ(r.status, TrackStatus::kDegraded);
-    EXPECT_NE(r.reason.find("segments detected"), std::string::npos) << "the blank view is the reason";
-    EXPECT_LT(r.visible_edges, config.coast.max_visible_edges);
-    EXPECT_GT(r.integrity.position_sigma_m, 0);
-    EXPECT_TRUE(run.Right(r.world_from_cam, i));
-  });
-  EXPECT_GE(blank, 6) << "the fixture no longer faces the wall";
-  EXPECT_GE(coasted_blank, 3);
-  EXPECT_LT(coasted_blank, blank) << "dead reckoning is bounded";
+  }
+}
+
+// The end of the generated corridor-564 (a fixture), odometry 75 %: the
+// robot turns in front of the end wall, frames 52-72; the wall's door is as
+// grey as the wall, and the belief puts 7-10 model edges in view of which the
+// image shows 1-4. A fit too weak to move the track (frame 52: 5 matches at
+// 1.8 px) starts the stretch on the odometry alone, two more (64-65) do not
+// end it, and it ends after coast.max_frames dead-reckoned frames (70: LOST).
+// With the limits before (5 frames, fewer than 8 edges in view, half of them
+// seen) 18 frames were LOST.
+TEST(IntegrityGate, ATurnInFrontOfAPlainEndWallIsDeadReckoned) {
+  sim::RunOptions options;
+  options.frames = 80;
+  options.seed = 1101;
+  options.odometry_scale = 0.75;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/corridor-564", options);
+  TrackerConfig before;
+  before.coast.max_frames = 5;
+  before.coast.max_visible_edges = 8;
+  before.coast.min_matched_fraction = 0.5;
+  for (const bool now : {true, false}) {
+    SCOPED_TRACE(now ? "default limits" : "the limits before");
+    const TrackerConfig config = now ? TrackerConfig{} : before;
+    int lost = 0, coasted = 0, coasted_right = 0, in_stretch = 0, weak_then_coasted = 0;
+    bool previous_weak = false;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
+      if (r.status == TrackStatus::kLost) ++lost;
+      if (r.path == "odometry") {
+        ++coasted;
+        ++in_stretch;
+        if (run.Right(r.world_from_cam, i)) ++coasted_right;
+        if (previous_weak) ++weak_then_coasted;
+        EXPECT_EQ(r.status, TrackStatus::kDegraded);
+        EXPECT_GT(r.integrity.position_sigma_m, 0);
+        EXPECT_LE(in_stretch, config.coast.max_frames);
+      } else if (r.integrity.fused || r.status == TrackStatus::kLost) {
+        in_stretch = 0;
+      }
+      previous_weak = r.status == TrackStatus::kDegraded && r.path != "odometry" && !r.integrity.fused;
+    });
+    if (now) {
+      EXPECT_LE(lost, 3);
+      EXPECT_GE(coasted, 12);
+      EXPECT_GE(coasted_right, 10);
+      EXPECT_GE(weak_then_coasted, 2) << "the stretch starts and goes on after weak fits";
+    } else {
+      EXPECT_GE(lost, 10) << "the fixture no longer needs the change";
+    }
+  }
 }
 
 // The generated warehouse-539 (a fixture) with an odometry that reports 150 %
@@ -436,6 +502,44 @@ TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
   EXPECT_GE(ok_before, 10) << "of 15 before the carry";
   EXPECT_TRUE(ok_just_before) << "the frame before the carry was not OK: the test shows nothing";
   ASSERT_GT(first_right_after, 0) << "never OK again";
+  EXPECT_LE(first_right_after, 10);
+}
+
+// A robot carried into a poor view (the generated hall-585, a fixture,
+// odometry 75 %, carried after frame 55 back to path position 10): the belief
+// puts 7-9 model edges in view and the image shows 3 of them, so the frames
+// after the carry are dead-reckoned, but the stretch searches as LOST frames
+// do, and the search's answer (a pose showing the new place, not the belief)
+// ends it: at most 3 dead-reckoned frames far from the truth, right again
+// within 10 frames. With the wide limits and no search during a stretch, the
+// carried robot was dead-reckoned 1 m off for 10 frames and more.
+TEST(Kidnap, AStretchOnTheOdometryAloneEndsWhenTheSearchShowsAnotherPlace) {
+  sim::RunOptions options;
+  options.frames = 80;
+  options.seed = 2007;
+  options.odometry_scale = 0.75;
+  options.kidnaps = {{25, 50}, {55, 10}};
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/hall-585", options);
+  int far_in_a_row = 0, most_far_in_a_row = 0, searched_in_stretch = 0, first_right_after = -1;
+  run.Track(TrackerConfig{}, [&](size_t i, const StepResult& r) {
+    SCOPED_TRACE(Describe(r, i));
+    const bool right = run.Right(r.world_from_cam, i);
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(right) << "a wrong pose reported OK";
+    }
+    const bool far = r.path == "odometry" && PositionDistance(r.world_from_cam, run.Truth(i)) > 0.25;
+    far_in_a_row = far ? far_in_a_row + 1 : 0;
+    most_far_in_a_row = std::max(most_far_in_a_row, far_in_a_row);
+    if (r.path == "odometry" && r.reason.find("frames on the odometry alone)") != std::string::npos) {
+      ++searched_in_stretch;
+    }
+    if (i > 55 && first_right_after < 0 && r.status != TrackStatus::kLost && right) {
+      first_right_after = static_cast<int>(i) - 54;
+    }
+  });
+  EXPECT_GE(searched_in_stretch, 1) << "no search during a stretch: the fixture changed";
+  EXPECT_LE(most_far_in_a_row, 3);
+  ASSERT_GT(first_right_after, 0) << "never right again";
   EXPECT_LE(first_right_after, 10);
 }
 
