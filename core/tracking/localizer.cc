@@ -526,14 +526,18 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     return finish();
   };
 
+  // The belief stood at the last step: fused, dead-reckoned, or refused only
+  // as too weak a fit (a stretch on the odometry alone may start or go on).
+  auto belief_stood = [&]() {
+    return state_.previous_fused || state_.coasted_frames > 0 || state_.weakly_refused;
+  };
   // Too few of the model's edges in view to fix the pose, and those few
   // where the belief puts them: dead reckoning, not LOST (CoastOptions).
   // `seen`: the model edges the prediction puts in view, and those matched.
   auto coast = [&](const std::pair<int, int>& seen, const std::string& why) {
     const CoastOptions& co = cfg.coast;
     const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
-                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 &&
-                             (state_.previous_fused || state_.coasted_frames > 0 || state_.weakly_refused);
+                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 && belief_stood();
     const bool view_agrees = seen.first < co.max_visible_edges && seen.second >= co.min_matched_fraction * seen.first;
     if (init || !from_odometry || !belief_held || !view_agrees || state_.coasted_frames >= co.max_frames ||
         filter_.PositionSigma() > co.max_position_sigma_m) {
@@ -671,6 +675,16 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     state_.status = TrackStatus::kDegraded;
     return true;
   };
+  // The global search for this frame: handed to the caller's queue
+  // (deferred), or run here.
+  auto search = [&](const std::string& why) {
+    if (cfg.relocalization.mode == "deferred") {
+      result.wants_relocalization = true;
+      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
+      return;
+    }
+    relocalize_here(why);
+  };
   auto maybe_relocalize = [&]() {
     const RelocalizationOptions& ro = cfg.relocalization;
     if (ro.mode == "off") return;
@@ -681,13 +695,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                                state_.unfused_doubtful >= ro.after_unfused_frames &&
                                state_.unfused_doubtful % ro.after_unfused_frames == 0;
     if (!lost_long && !rejected_long) return;
-    if (ro.mode == "deferred") {
-      result.wants_relocalization = true;
-      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
-      return;
-    }
-    relocalize_here(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
-                              : std::to_string(state_.consecutive_unfused) + " frames refused");
+    search(lost_long ? std::to_string(state_.consecutive_lost) + " frames lost"
+                     : std::to_string(state_.consecutive_unfused) + " frames refused");
   };
 
   // A stretch on the odometry alone searches as LOST frames do: a robot
@@ -698,12 +707,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   auto search_while_coasting = [&]() {
     const RelocalizationOptions& ro = cfg.relocalization;
     if (ro.mode == "off" || state_.coasted_frames < ro.after_lost_frames) return;
-    if (ro.mode == "deferred") {
-      result.wants_relocalization = true;
-      pending_request_ = RelocalizationRequest{GetRelocalizer(), evidence.segments, state_.steps};
-      return;
-    }
-    relocalize_here(std::to_string(state_.coasted_frames) + " frames on the odometry alone");
+    search(std::to_string(state_.coasted_frames) + " frames on the odometry alone");
   };
 
   // Telling apart an ambiguous relocalization's candidates: each is moved by
@@ -1329,8 +1333,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // belief dead-reckoned: it joins (or starts) a stretch on the odometry
     // alone (CoastOptions). An image that contradicts the belief (inconsistent
     // with the odometry, or a rival as good) ends the stretch.
-    const bool belief_stands = is_consistent && !ambiguous && from_odometry && !init &&
-                               (state_.previous_fused || state_.coasted_frames > 0 || state_.weakly_refused);
+    const bool belief_stands = is_consistent && !ambiguous && from_odometry && !init && belief_stood();
     state_.weakly_refused = belief_stands;
     if (!belief_stands) state_.coasted_frames = 0;
     state_.last_motion = Rigid3();

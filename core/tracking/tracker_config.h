@@ -234,9 +234,11 @@ struct RelocalizationOptions {
 // M4 under status.min_matches_tracked, or a few matches fitted over
 // status.max_error_tracked_px):
 // while what little the belief puts in view agrees with the image, the frame
-// is DEGRADED at the belief moved by the odometry instead of LOST, and no
-// global search starts. An image that shows what the belief does not (many
-// predicted edges, few of them matched: a kidnap) is LOST as before.
+// is DEGRADED at the belief moved by the odometry instead of LOST. The
+// stretch searches as LOST frames do; only a unique answer, or candidates
+// that show a place and exclude the belief, end it (AcceptRelocalization).
+// An image that shows what the belief does not (many predicted edges, few of
+// them matched: a kidnap) is LOST as before.
 struct CoastOptions {
   int max_frames = 15;               // dead-reckoned frames in a stretch (0: never; LOST at once)
   int max_visible_edges = 12;        // the belief must put fewer model edges than this in view...
