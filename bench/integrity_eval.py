@@ -25,7 +25,10 @@ built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on
      path position 50 and after frame 55 to position 10 (80 frames). Per
      kidnap: frames until the status is no longer OK (1 = the first frame
      after the carry), until it is OK and right again, and until it is right
-     again whatever the status (not LOST); wrong-OK frames.
+     again whatever the status (not LOST); wrong-OK frames; and whether the
+     same run without the carries is OK on one of the 10 frames the robot
+     lands in (where it never is, the view does not let the image fix the
+     pose well enough for OK, kidnap or not).
 
 Every run's sequence, report and log stay in DIR; each section also writes
 DIR/<section>.txt (the table) and DIR/<section>.json.
@@ -312,6 +315,10 @@ class Bench:
                 seq = os.path.join(d, name)
                 args = ['--frames', str(frames), '--seed', str(seed), '--odometry-scale', '0.75',
                         '--odometry-yaw-scale', '0.75']
+                # The same run without the carries: whether the view the robot lands in
+                # lets a tracker that knows where it is say OK at all.
+                self.simulate(site_dir, seq + '_undisturbed', args)
+                self.track(seq + '_undisturbed', seq + '_undisturbed.json')
                 for k, m in KIDNAPS:
                     args += ['--kidnap', '%d:%d' % (k, m)]
                 self.simulate(site_dir, seq, args)
@@ -326,6 +333,10 @@ class Bench:
             except (OSError, ValueError, KeyError) as e:
                 rows.append({'site': name, 'error': str(e)})
                 continue
+            try:
+                undisturbed = {f['index']: f for f in json.load(open(seq + '_undisturbed.json'))['frames']}
+            except (OSError, ValueError, KeyError):
+                undisturbed = None
             by_index = {f['index']: f for f in fr}
             row = {'site': name, 'frames': len(fr), 'wrong_ok': sum(f['status'] == 'OK' and not f.get('success')
                                                                     for f in fr), 'kidnaps': []}
@@ -337,21 +348,26 @@ class Bench:
                 # Right (within the bound, not LOST) whatever the status: the pose found again
                 # where the view never lets the image alone fix it well enough for OK.
                 found = next((i + 1 for i, f in enumerate(after) if f.get('success')), None)
+                # Frame K + j shows path position M + j - 1: the undisturbed run's frame M + j - 1.
+                attainable = None if undisturbed is None else any(
+                    undisturbed.get(m + j - 1, {}).get('status') == 'OK' for j in range(1, 11))
                 row['kidnaps'].append({'after_frame': k, 'to_position': m, 'frames_to_not_ok': not_ok,
                                        'frames_to_right': right, 'frames_to_found': found,
+                                       'ok_attainable': attainable,
                                        'wrong_ok': sum(f['status'] == 'OK' and not f.get('success') for f in after)})
             rows.append(row)
-        lines = ['   %-14s %-8s %12s %12s %12s %8s' % ('site', 'kidnap', 'to not-OK', 'to right OK', 'to right',
-                                                         'wrong-OK')]
+        lines = ['   %-14s %-8s %12s %12s %12s %8s %11s' % ('site', 'kidnap', 'to not-OK', 'to right OK', 'to right',
+                                                              'wrong-OK', 'OK there')]
+        yes_no = lambda v: '?' if v is None else ('yes' if v else 'no')
         fmt = lambda v: '-' if v is None else str(v)
         for r in rows:
             if 'error' in r:
                 lines.append('   %-14s no report (%s)' % (r['site'], r['error']))
                 continue
             for k in r['kidnaps']:
-                lines.append('   %-14s %-8s %12s %12s %12s %8d' % (
+                lines.append('   %-14s %-8s %12s %12s %12s %8d %11s' % (
                     r['site'], '%d:%d' % (k['after_frame'], k['to_position']), fmt(k['frames_to_not_ok']),
-                    fmt(k['frames_to_right']), fmt(k['frames_to_found']), k['wrong_ok']))
+                    fmt(k['frames_to_right']), fmt(k['frames_to_found']), k['wrong_ok'], yes_no(k['ok_attainable'])))
         ks = [k for r in rows if 'error' not in r for k in r['kidnaps']]
         within = lambda key, n: sum(1 for k in ks if k[key] is not None and k[key] <= n)
 
@@ -364,6 +380,11 @@ class Bench:
                          sum(r['wrong_ok'] for r in rows if 'error' not in r)))
         lines.append('   right again whatever the status (within 5 cm / 1 deg, not LOST) within 10 frames: %d, '
                      'later: %d, never: %d' % within_later_never('frames_to_found'))
+        there = [k for k in ks if k['ok_attainable']]
+        lines.append('   where the same run without the carries is OK on one of the 10 frames the robot lands in '
+                     '("OK there"): %d kidnaps; of those OK and right again within 10 frames: %d' % (
+                         len(there), sum(1 for k in there if k['frames_to_right'] is not None and
+                                         k['frames_to_right'] <= 10)))
         lines.append('   %d frames per run, odometry 75 %%, kidnaps after frame K to path position M (K:M); counts are '
                      'frames after K (1 = the first frame after the carry); "-" = not within the run' % frames)
         self.write('i', {'runs': rows}, lines)

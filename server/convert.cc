@@ -409,6 +409,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
   f->set_distance_since_fused_m(s.filter.distance_since_fused_m);
   out->set_previous_fused(s.previous_fused);
   out->set_previous_passed(s.previous_passed);
+  out->set_separation_doubt(s.separation_doubt);
   if (std::isfinite(s.prediction_error_px)) out->set_prediction_error_px(s.prediction_error_px);
   if (s.has_trusted) FromRigid3(s.last_trusted, out->mutable_last_trusted());
   out->set_last_trusted_step(s.last_trusted_step);
@@ -491,6 +492,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
   }
   state.previous_fused = s.previous_fused();
   state.previous_passed = s.previous_passed();
+  state.separation_doubt = s.separation_doubt();
   if (s.has_prediction_error_px()) {
     if (!(std::isfinite(s.prediction_error_px()) && s.prediction_error_px() >= 0)) {
       *error = "state.prediction_error_px must be finite and >= 0";

@@ -170,6 +170,9 @@ struct LocalizerState {
   MotionFilterState filter;             // the belief: prediction and its uncertainty
   bool previous_fused = false;          // the last step's estimate was accepted (odometry calibration)
   bool previous_passed = false;         // the last step passed every check for OK (OK needs two in a row)
+  // A frame since the last OK one fitted a pose that rested on its doubtful
+  // matches (solution separation): OK needs a third frame in a row that passes.
+  bool separation_doubt = false;
   bool has_trusted = false;
   Rigid3 last_trusted;                  // world_from_cam of the last OK frame
   long long last_trusted_step = 0;

@@ -244,6 +244,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Int("integrity.leave_out_strongest", ULYSSE_REF(int, integrity.leave_out_strongest), 0));
     f.push_back(Int("integrity.leave_out_pairs_among", ULYSSE_REF(int, integrity.leave_out_pairs_among), 0));
     f.push_back(Int("integrity.confirm_frames", ULYSSE_REF(int, integrity.confirm_frames), 0));
+    f.push_back(Bool("integrity.confirm_after_separation", ULYSSE_REF(bool, integrity.confirm_after_separation)));
     f.push_back(Bool("integrity.odometry_prior", ULYSSE_REF(bool, integrity.odometry_prior)));
     f.push_back(Dbl("integrity.prior_pixel_sigma", ULYSSE_REF(double, integrity.prior_pixel_sigma), 0, true));
     f.push_back(Dbl("integrity.reset_position_sigma_m", ULYSSE_REF(double, integrity.reset_position_sigma_m), 0, true));

@@ -149,6 +149,10 @@ struct IntegrityOptions {
   // Share of the visible edges matched, and of the image cells they reach.
   double min_coverage_ok = 0.3;
   double min_spread_ok = 0.25;
+  // After a frame whose pose rested on its doubtful matches (solution
+  // separation beyond the bound), OK needs three frames in a row that pass
+  // instead of two (false: two, as before 2026-12-22).
+  bool confirm_after_separation = true;
   // After a relocalization, this many consistent frames before OK.
   int confirm_frames = 2;
   // M2 weighs the prediction (odometry only) as a prior, so that a direction

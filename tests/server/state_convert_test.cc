@@ -32,6 +32,7 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   state.relocalized_doubted_remaining = 1;
   state.coasted_frames = 4;
   state.weakly_refused = true;
+  state.separation_doubt = true;
 
   internal::LocalizerState stored;
   FromLocalizerState(state, &stored);
@@ -45,6 +46,7 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   EXPECT_EQ(back.relocalized_doubted_remaining, 1);
   EXPECT_EQ(back.coasted_frames, 4);
   EXPECT_TRUE(back.weakly_refused) << "a stored session goes on with its stretch on the odometry alone";
+  EXPECT_TRUE(back.separation_doubt) << "a stored session still needs its third passing frame";
   for (size_t i = 0; i < 2; ++i) {
     const PoseCandidate& in = state.candidates[i];
     const PoseCandidate& out = back.candidates[i];

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "core/tracking/m3_matching.h"
 #include "tests/support/simulated_run.h"
@@ -160,7 +161,10 @@ TEST(FaceBorderOnSites, APoseThatRestsOnParallelLineChoicesIsNotOk) {
 // The panel's edge entering the view at frame 17 is matched to the stripe's
 // far side. With the parallel-line limit at 12 px (the default before) neither
 // the band rule nor the twin check saw the stripe's other side, and frame 19
-// was OK 4.7 cm and 1.0 deg off; with the default no wrong pose is OK.
+// was OK 4.7 cm and 1.0 deg off; with the default no wrong pose is OK. The
+// third passing frame OK needs after a pose that rested on its doubtful
+// matches (integrity.confirm_after_separation) holds that frame back too, so
+// the scenario needs both off.
 TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
   sim::RunOptions options;
   options.frames = 24;
@@ -169,10 +173,12 @@ TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
   options.stripes.inset_m = 0.03;
   const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-550", options);
   ASSERT_GT(run.summary().stripes, 100);
-  for (const double max_gap_px : {FaceBorderOptions{}.max_gap_px, 12.0}) {
-    SCOPED_TRACE("max_gap_px " + std::to_string(max_gap_px));
+  for (const auto& [max_gap_px, third_pass] :
+       {std::pair{FaceBorderOptions{}.max_gap_px, true}, std::pair{12.0, true}, std::pair{12.0, false}}) {
+    SCOPED_TRACE("max_gap_px " + std::to_string(max_gap_px) + (third_pass ? "" : ", two passing frames enough"));
     TrackerConfig config;
     config.face_border.max_gap_px = max_gap_px;
+    config.integrity.confirm_after_separation = third_pass;
     int ok = 0, wrong_ok = 0;
     run.Track(config, [&](size_t i, const StepResult& r) {
       if (r.status != TrackStatus::kOk) return;
@@ -180,7 +186,7 @@ TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
       if (!run.Right(r.world_from_cam, i)) ++wrong_ok;
     });
     EXPECT_GE(ok, 10);
-    if (max_gap_px > 12) {
+    if (max_gap_px > 12 || third_pass) {
       EXPECT_EQ(wrong_ok, 0);
     } else {
       EXPECT_GE(wrong_ok, 1) << "the fixture no longer needs the wider limit";

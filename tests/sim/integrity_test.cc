@@ -2,6 +2,7 @@
 // on runs rendered from the built-in sites.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <optional>
@@ -298,6 +299,49 @@ TEST(IntegrityGate, ATurnInFrontOfAPlainEndWallIsDeadReckoned) {
       EXPECT_GE(weak_then_coasted, 2) << "the stretch starts and goes on after weak fits";
     } else {
       EXPECT_GE(lost, 10) << "the fixture no longer needs the change";
+    }
+  }
+}
+
+// The generated warehouse-487 (a fixture) with paint beside the borders,
+// odometry 75 %: at frames 15 and 17 the pose rests on the matches a
+// parallel line beside could stand for (moved 3-6 cm without them), the
+// frames after pass (the shift 1.4-1.6 cm), and with two passing frames
+// enough, frame 19 was OK 4.9 cm off. After a pose that rested on its
+// doubtful matches OK needs a third passing frame.
+TEST(IntegrityGate, AfterAPoseThatRestedOnItsDoubtfulMatchesOkNeedsAThirdPassingFrame) {
+  sim::RunOptions options;
+  options.frames = 24;
+  options.seed = 1113;
+  options.odometry_scale = 0.75;
+  options.stripes.inset_m = 0.03;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-487", options);
+  for (const bool now : {true, false}) {
+    SCOPED_TRACE(now ? "default" : "two passing frames enough (as before)");
+    TrackerConfig config;
+    config.integrity.confirm_after_separation = now;
+    double worst_ok_m = 0;
+    int third_pass_waits = 0, ok = 0;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) {
+        ++ok;
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+        worst_ok_m = std::max(worst_ok_m, PositionDistance(r.world_from_cam, run.Truth(i)));
+      }
+      if (r.reason.find("a pose that rested on its doubtful matches came before") != std::string::npos) {
+        EXPECT_EQ(r.status, TrackStatus::kDegraded);
+        EXPECT_TRUE(r.integrity.fused);
+        ++third_pass_waits;
+      }
+    });
+    if (now) {
+      EXPECT_GE(third_pass_waits, 1);
+      EXPECT_LT(worst_ok_m, 0.03);
+      EXPECT_GE(ok, 2) << "the track still says OK where the separation holds";
+    } else {
+      EXPECT_EQ(third_pass_waits, 0);
+      EXPECT_GT(worst_ok_m, 0.04) << "the fixture no longer needs the change";
     }
   }
 }
