@@ -1256,19 +1256,20 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   for (const std::string& n : notes) AddReason(&reasons, n);
   // OK needs two frames in a row that pass (a given first pose counts as
   // one): a single frame that passes after doubtful ones may be a jump to a
-  // wrong but consistent pose.
-  // After a pose that rested on its doubtful matches, three: the choices
-  // that held it may hold the next frames too, their shift below the bound on
-  // one frame and above it on the next (paint beside the borders: over 11
-  // seed sets of g, of 476 frames OK as the second to pass after such a
-  // frame 6 were 3-4.9 cm off, ten times the share over all OK frames).
+  // wrong but consistent pose. After a pose that rested on its doubtful
+  // matches, three: the choices that held it may hold the next frames too,
+  // their shift below the bound on one frame and above it on the next (paint
+  // beside the borders: over 11 seed sets of g, of 476 frames OK as the
+  // second to pass after such a frame 6 were 3-4.9 cm off, ten times the
+  // share over all OK frames). A relocalization's own counters stand for
+  // these while they run.
   const bool passes = fuse && reasons.empty();
   if (icfg.enabled && icfg.confirm_after_separation && sep.Exceeds(icfg)) state_.separation_doubt = true;
-  if (icfg.enabled && passes && !init && !state_.previous_passed && state_.confirm_remaining == 0 &&
-      state_.unverified_remaining == 0) {
+  const bool confirmable = icfg.enabled && passes && !init && state_.confirm_remaining == 0 &&
+                           state_.unverified_remaining == 0;
+  if (confirmable && !state_.previous_passed) {
     AddReason(&reasons, "confirming: the previous frame was not OK");
-  } else if (icfg.enabled && passes && !init && state_.separation_doubt && state_.confirm_remaining == 0 &&
-             state_.unverified_remaining == 0) {
+  } else if (confirmable && state_.separation_doubt) {
     AddReason(&reasons, "confirming: a pose that rested on its doubtful matches came before");
     state_.separation_doubt = false;
   }
