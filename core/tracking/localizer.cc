@@ -322,13 +322,18 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
              filter_.Innovation(BringToPresent(h.world_from_cam, at_step), result.covariance) <= gate;
     };
     // On the odometry alone, candidates end the stretch only when they show
-    // a place well (the best with the matches an OK pose needs) and none of
-    // them is the belief: in a view too poor to fix the pose the search's
-    // candidates were often all wrong (hall-601: 4 candidates 2-4 m off,
-    // the belief 5 cm off the truth, the best with 4-6 matches); a robot
-    // carried elsewhere shows its new place.
+    // a place well (the best fits as an OK pose must: its matches, their
+    // error, the share of the visible edges) and none of them is the belief:
+    // in a view too poor to fix the pose the search's candidates were often
+    // all wrong (hall-601: 4 candidates 2-4 m off, the belief 5 cm off the
+    // truth, the best with 4-6 matches; warehouse-639: 3 candidates 1-3 m
+    // off, the best with 8 matches at 2.0 px covering 28 % of its view); a
+    // robot carried elsewhere shows its new place.
     if (state_.coasted_frames > 0) {
-      const bool shows_a_place = result.hypotheses.front().matches >= config_.status.min_matches_ok;
+      const PoseHypothesis& front = result.hypotheses.front();
+      const bool shows_a_place = front.matches >= config_.status.min_matches_ok &&
+                                 front.mean_error_px <= config_.status.max_error_ok_px &&
+                                 front.coverage >= config_.integrity.min_coverage_ok;
       const bool keeps_the_belief =
           std::any_of(result.hypotheses.begin(), result.hypotheses.end(), [&](const PoseHypothesis& h) {
             return h.score >= kCandidateShare * best && believed(h);

@@ -346,6 +346,42 @@ TEST(IntegrityGate, AfterAPoseThatRestedOnItsDoubtfulMatchesOkNeedsAThirdPassing
   }
 }
 
+// The generated warehouse-639 (a fixture), odometry 100 %: from frame 16 the
+// view holds 5-7 model edges, 2 of them matched; the robot is dead-reckoned
+// (2-3 cm off). The global search during the stretch answers AMBIGUOUS with
+// candidates 1-3 m away, the best with 8 matches but 2.0 px of error over 28 %
+// of its view: no place shown as an OK pose would show it. Such candidates
+// ended the stretch (frames 20-22 LOST, the track waiting for them to be told
+// apart); now the stretch goes on until the image fixes the pose (frame 23).
+TEST(IntegrityGate, CandidatesThatFitPoorlyDoNotEndDeadReckoning) {
+  sim::RunOptions options;
+  options.frames = 26;
+  options.seed = 1130;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-639", options);
+  const TrackerConfig config;
+  int lost = 0, coasted = 0, poor_candidates_while_coasting = 0;
+  run.Track(config, [&](size_t i, const StepResult& r) {
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    }
+    if (r.status == TrackStatus::kLost) ++lost;
+    if (r.path != "odometry") return;
+    ++coasted;
+    EXPECT_EQ(r.status, TrackStatus::kDegraded);
+    EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "dead reckoning went astray";
+    if (!r.relocalization || r.relocalization->status != RelocalizeStatus::kAmbiguous) return;
+    const PoseHypothesis& best = r.relocalization->hypotheses.front();
+    if (best.matches >= config.status.min_matches_ok &&
+        (best.mean_error_px > config.status.max_error_ok_px || best.coverage < config.integrity.min_coverage_ok)) {
+      ++poor_candidates_while_coasting;
+    }
+  });
+  EXPECT_GE(poor_candidates_while_coasting, 1) << "the fixture no longer shows the case";
+  EXPECT_GE(coasted, 6);
+  EXPECT_EQ(lost, 0);
+}
+
 // The generated warehouse-539 (a fixture) with an odometry that reports 150 %
 // of the motion, 24 frames: rendered once for the tests that read it.
 const SimulatedRun& Warehouse539OverReportingByHalf() {
