@@ -142,6 +142,22 @@ Matrix6 ImageCovariance(const M4Outcome& e, double floor_px) {
   return e.summary.covariance_unit_px * (sigma * sigma);
 }
 
+// The covariance of a pose the checks refused: the image's, widened by how far
+// each pose it was weighed against lies from it (the belief; an ambiguous
+// frame's rival). One of them is wrong and the frame does not say which, so
+// the reported pose is as uncertain as their disagreement: along each offset
+// (world-frame perturbations, as M2's covariance).
+Matrix6 RefusedPoseCovariance(const Matrix6& image_cov, const Rigid3& estimate, const std::vector<Rigid3>& weighed) {
+  Matrix6 cov = image_cov;
+  for (const Rigid3& other : weighed) {
+    const Vector3 offset = other.translation - estimate.translation;
+    const Vector3 turn = RotationVector((other.rotation * estimate.rotation.inverse()).toRotationMatrix());
+    cov.block<3, 3>(0, 0) += offset * offset.transpose();
+    cov.block<3, 3>(3, 3) += turn * turn.transpose();
+  }
+  return cov;
+}
+
 bool Distinct(const Rigid3& a, const Rigid3& b, double distance_m, double angle_deg) {
   return PositionDistance(a, b) > distance_m || RotationDistanceDeg(a, b) > angle_deg;
 }
@@ -1141,6 +1157,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const Rigid3 estimate = chosen.cam_from_world.Inverse();
   bool ambiguous = false;
   double strongest_rival_ratio = 0;  // excluded or not
+  Rigid3 rival_pose;                 // the rival that decides (fig.rival_*)
   {
     double best_ratio = -1;
     for (const Rival& r : rivals) {
@@ -1156,6 +1173,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
         best_ratio = ratio;
         fig.rival_ratio = ratio;
         const Rigid3 pose = r.outcome.cam_from_world.Inverse();
+        rival_pose = pose;
         fig.rival_distance_m = PositionDistance(pose, estimate);
         fig.rival_angle_deg = RotationDistanceDeg(pose, estimate);
         fig.rival_excluded = excluded;
@@ -1346,6 +1364,14 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     fill_from(chosen);
     result.status = TrackStatus::kDegraded;
     result.reason = reasons;
+    // The image's pose is reported, not the belief: its sigma says how far
+    // off it may be (before 2026-12-23: the belief's sigma, which 35 % of
+    // such poses with under 8 matches exceeded threefold over 12 seed sets).
+    std::vector<Rigid3> weighed = {predicted};
+    if (ambiguous) weighed.push_back(rival_pose);
+    result.covariance = RefusedPoseCovariance(image_cov, estimate, weighed);
+    fig.position_sigma_m = filter_.PositionSigma(result.covariance);
+    fig.rotation_sigma_deg = filter_.RotationSigmaDeg(result.covariance);
     // A fit too weak to move the track that agrees with the belief leaves the
     // belief dead-reckoned: it joins (or starts) a stretch on the odometry
     // alone (CoastOptions). An image that contradicts the belief (inconsistent

@@ -58,8 +58,10 @@ struct IntegrityFigures {
   double innovation_sigma = kNaN;
   double innovation_gate = kNaN;
   bool from_odometry = false;       // the prediction came from the odometry
-  // One-sigma uncertainty of the pose: the image alone, and fused with the
-  // prediction (what OK is judged on).
+  // One-sigma uncertainty of the pose: the image alone, and the reported
+  // pose's: fused with the prediction (what OK is judged on), or, when the
+  // checks refused the frame, the image's widened by the offset to the
+  // belief and to an ambiguous frame's rival (StepResult::covariance too).
   double image_position_sigma_m = kNaN, image_rotation_sigma_deg = kNaN;
   double position_sigma_m = kNaN, rotation_sigma_deg = kNaN;
   double coverage = kNaN;           // matched / visible model edges

@@ -2,6 +2,8 @@
 // on runs rendered from the built-in sites.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -53,6 +55,14 @@ TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
       EXPECT_GT(r.integrity.innovation_sigma, r.integrity.innovation_gate);
       EXPECT_FALSE(r.integrity.fused);
       EXPECT_NE(IntegrityText(r.integrity).find("refused"), std::string::npos);
+      // The image's pose is reported; the belief lies 0.3 m from it, and
+      // the sigma says so (the image's own is under a centimetre).
+      EXPECT_LT(r.integrity.image_position_sigma_m, 0.02);
+      EXPECT_GT(r.integrity.position_sigma_m, 0.2);
+      EXPECT_LT(PositionDistance(r.world_from_cam, run.Truth(i)), 3 * r.integrity.position_sigma_m);
+      const Eigen::SelfAdjointEigenSolver<Matrix3> position(r.covariance.block<3, 3>(0, 0));
+      const double sigma_of_covariance = std::sqrt(position.eigenvalues().maxCoeff());
+      EXPECT_NEAR(sigma_of_covariance, r.integrity.position_sigma_m, 0.02) << "the covariance says the same";
     }
     if (i > 7 && r.status != TrackStatus::kOk) ++not_ok_after_jump;
     if (i == run.size() - 1) {
