@@ -556,11 +556,14 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // Too few of the model's edges in view to fix the pose, and those few
   // where the belief puts them: dead reckoning, not LOST (CoastOptions).
   // `seen`: the model edges the prediction puts in view, and those matched.
-  auto coast = [&](const std::pair<int, int>& seen, const std::string& why) {
+  // `blank`: the image has no segment at all, so nothing could be matched:
+  // it neither confirms nor contradicts the belief (a wall at arm's length).
+  auto coast = [&](const std::pair<int, int>& seen, const std::string& why, bool blank = false) {
     const CoastOptions& co = cfg.coast;
     const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
                              state_.unverified_remaining == 0 && state_.confirm_remaining == 0 && belief_stood();
-    const bool view_agrees = seen.first < co.max_visible_edges && seen.second >= co.min_matched_fraction * seen.first;
+    const bool view_agrees =
+        seen.first < co.max_visible_edges && (blank || seen.second >= co.min_matched_fraction * seen.first);
     if (init || !from_odometry || !belief_held || !view_agrees || state_.coasted_frames >= co.max_frames ||
         filter_.PositionSigma() > co.max_position_sigma_m) {
       return false;
@@ -634,7 +637,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (!init && from_odometry) {
       const M4Outcome e = RefineM4(evidence, predicted, MakeM4RefineOptions(cfg, init, planar, motion_.up, widen));
       result.times.m4_ms = e.time_ms;
-      if (coast({e.visible, e.valid ? static_cast<int>(e.matches.size()) : e.failed_matches}, why)) return finish();
+      if (coast({e.visible, e.valid ? static_cast<int>(e.matches.size()) : e.failed_matches}, why,
+                evidence.segments.empty())) {
+        return finish();
+      }
     }
     return lost(why);
   }

@@ -260,6 +260,36 @@ TEST(IntegrityGate, ABlankViewWhereTheBeliefPutsFewEdgesIsDeadReckoned) {
   }
 }
 
+// The same wall with an odometry at 50 % of the motion (seed 1062): frame 14
+// shows no segment at all where the belief puts 2 model edges. An image with
+// nothing to match neither confirms nor contradicts the belief: the stretch
+// goes on. (It was LOST, and every frame after, 27 in a row: a LOST frame
+// ends dead reckoning for good.)
+TEST(IntegrityGate, AnImageWithoutSegmentsDoesNotEndDeadReckoning) {
+  sim::RunOptions options;
+  options.frames = 22;
+  options.seed = 1062;
+  options.odometry_scale = 0.5;
+  options.odometry_yaw_scale = 0.5;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-530", options);
+  int empty = 0, lost = 0, coasted_right = 0;
+  run.Track(TrackerConfig{}, [&](size_t i, const StepResult& r) {
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    }
+    if (r.status == TrackStatus::kLost) ++lost;
+    if (r.path == "odometry" && run.Right(r.world_from_cam, i)) ++coasted_right;
+    if (r.segments > 0) return;
+    ++empty;
+    EXPECT_EQ(r.status, TrackStatus::kDegraded);
+    EXPECT_EQ(r.path, "odometry");
+  });
+  EXPECT_GE(empty, 1) << "the fixture no longer shows an empty image";
+  EXPECT_EQ(lost, 0);
+  EXPECT_GE(coasted_right, 8);
+}
+
 // The end of the generated corridor-564 (a fixture), odometry 75 %: the
 // robot turns in front of the end wall, frames 52-72; the wall's door is as
 // grey as the wall, and the belief puts 7-10 model edges in view of which the
