@@ -1345,6 +1345,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // --- State ---------------------------------------------------------------
   if (fuse) {
     fill_from(chosen);
+    // The track's covariance, the one position_sigma_m is of (M2's own is
+    // scaled by the fit's residuals, without the pixel floor: about half the
+    // sigma, which OK frames' errors exceed).
+    result.covariance = fused.state().covariance;
     result.status = reasons.empty() ? TrackStatus::kOk : TrackStatus::kDegraded;
     result.reason = reasons;
     filter_ = fused;

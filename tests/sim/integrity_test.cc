@@ -48,6 +48,9 @@ TEST(IntegrityGate, OdometryThatContradictsTheImageIsNeverOk) {
     }
     if (i < 7) {
       EXPECT_EQ(r.status, TrackStatus::kOk);
+      // The covariance is the one the sigma is of.
+      const Eigen::SelfAdjointEigenSolver<Matrix3> position(r.covariance.block<3, 3>(0, 0));
+      EXPECT_NEAR(std::sqrt(position.eigenvalues().maxCoeff()), r.integrity.position_sigma_m, 1e-6);
     }
     if (i == 7) {
       EXPECT_NE(r.status, TrackStatus::kOk);
