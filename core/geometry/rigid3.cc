@@ -42,6 +42,13 @@ Vector3 RotationVector(const Matrix3& R) {
   return aa.axis() * aa.angle();
 }
 
+Vector6 WorldPerturbation(const Rigid3& from, const Rigid3& to) {
+  Vector6 x;
+  x.head<3>() = to.translation - from.translation;
+  x.tail<3>() = RotationVector(to.RotationMatrix() * from.RotationMatrix().transpose());
+  return x;
+}
+
 Matrix3 Skew(const Vector3& v) {
   Matrix3 m;
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;

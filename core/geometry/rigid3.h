@@ -45,6 +45,10 @@ Matrix3 AxisAngle(const Vector3& axis, double angle_rad);
 Matrix3 Skew(const Vector3& v);
 // Rodrigues vector (axis * angle) of R.
 Vector3 RotationVector(const Matrix3& R);
+// The world-frame perturbation of world_from_cam poses that takes `from` to
+// `to` (ROS order: the position's offset, then the rotation vector), as in
+// M2's and the motion filter's covariances.
+Vector6 WorldPerturbation(const Rigid3& from, const Rigid3& to);
 
 inline double Deg2Rad(double deg) { return deg * 0.017453292519943295; }
 inline double Rad2Deg(double rad) { return rad * 57.29577951308232; }

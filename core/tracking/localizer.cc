@@ -150,10 +150,9 @@ Matrix6 ImageCovariance(const M4Outcome& e, double floor_px) {
 Matrix6 RefusedPoseCovariance(const Matrix6& image_cov, const Rigid3& estimate, const std::vector<Rigid3>& weighed) {
   Matrix6 cov = image_cov;
   for (const Rigid3& other : weighed) {
-    const Vector3 offset = other.translation - estimate.translation;
-    const Vector3 turn = RotationVector((other.rotation * estimate.rotation.inverse()).toRotationMatrix());
-    cov.block<3, 3>(0, 0) += offset * offset.transpose();
-    cov.block<3, 3>(3, 3) += turn * turn.transpose();
+    const Vector6 offset = WorldPerturbation(estimate, other);
+    cov.block<3, 3>(0, 0) += offset.head<3>() * offset.head<3>().transpose();
+    cov.block<3, 3>(3, 3) += offset.tail<3>() * offset.tail<3>().transpose();
   }
   return cov;
 }
@@ -1217,17 +1216,26 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // copies. After a kidnap the fit explains little of the view instead.
   const bool noisy_fit_of_the_prediction = is_consistent && !ambiguous && weak &&
                                            chosen.coverage >= cfg.relocalization.supporting_coverage;
+  // The reported pose's covariance: the track's once fused (not M2's own,
+  // scaled by the fit's residuals without the pixel floor: about half the
+  // sigma, which OK frames' errors exceeded); a refused frame reports the
+  // image's pose, not the belief, so its covariance says how far off that
+  // may be (before 2026-12-23: the belief's sigma, which 35 % of such poses
+  // with under 8 matches exceeded threefold over 12 seed sets).
   MotionFilter fused = filter_;
+  Matrix6 reported_cov;
   if (fuse) {
     const Rigid3 previous_fused = previous;
     fused.Fuse(estimate, image_cov, state_.previous_fused && !init ? step_motion : std::nullopt,
                state_.previous_fused && !init ? &previous_fused : nullptr);
-    fig.position_sigma_m = fused.PositionSigma();
-    fig.rotation_sigma_deg = fused.RotationSigmaDeg();
+    reported_cov = fused.state().covariance;
   } else {
-    fig.position_sigma_m = filter_.PositionSigma();
-    fig.rotation_sigma_deg = filter_.RotationSigmaDeg();
+    std::vector<Rigid3> weighed = {predicted};
+    if (ambiguous) weighed.push_back(rival_pose);
+    reported_cov = RefusedPoseCovariance(image_cov, estimate, weighed);
   }
+  fig.position_sigma_m = filter_.PositionSigma(reported_cov);
+  fig.rotation_sigma_deg = filter_.RotationSigmaDeg(reported_cov);
   fig.fused = fuse;
 
   // --- The verdict --------------------------------------------------------
@@ -1345,10 +1353,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // --- State ---------------------------------------------------------------
   if (fuse) {
     fill_from(chosen);
-    // The track's covariance, the one position_sigma_m is of (M2's own is
-    // scaled by the fit's residuals, without the pixel floor: about half the
-    // sigma, which OK frames' errors exceed).
-    result.covariance = fused.state().covariance;
+    result.covariance = reported_cov;
     result.status = reasons.empty() ? TrackStatus::kOk : TrackStatus::kDegraded;
     result.reason = reasons;
     filter_ = fused;
@@ -1372,16 +1377,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // but the track goes on from the prediction (the belief), which the next
     // frame is predicted from; a run of rejections calls for relocalization.
     fill_from(chosen);
+    result.covariance = reported_cov;
     result.status = TrackStatus::kDegraded;
     result.reason = reasons;
-    // The image's pose is reported, not the belief: its sigma says how far
-    // off it may be (before 2026-12-23: the belief's sigma, which 35 % of
-    // such poses with under 8 matches exceeded threefold over 12 seed sets).
-    std::vector<Rigid3> weighed = {predicted};
-    if (ambiguous) weighed.push_back(rival_pose);
-    result.covariance = RefusedPoseCovariance(image_cov, estimate, weighed);
-    fig.position_sigma_m = filter_.PositionSigma(result.covariance);
-    fig.rotation_sigma_deg = filter_.RotationSigmaDeg(result.covariance);
     // A fit too weak to move the track that agrees with the belief leaves the
     // belief dead-reckoned: it joins (or starts) a stretch on the odometry
     // alone (CoastOptions). An image that contradicts the belief (inconsistent

@@ -152,19 +152,10 @@ void MotionFilter::Predict(const PredictedMotion& motion, double scene_depth_m) 
   state_.distance_since_fused_m += distance;
 }
 
-namespace {
-Eigen::VectorXd Perturbation(const Rigid3& from, const Rigid3& to) {
-  Eigen::VectorXd x(6);
-  x.head<3>() = to.translation - from.translation;
-  x.tail<3>() = RotationVector(to.RotationMatrix() * from.RotationMatrix().transpose());
-  return x;
-}
-}  // namespace
-
 double MotionFilter::Innovation(const Rigid3& world_from_cam, const Matrix6& estimate_covariance) const {
   if (!state_.valid || !world_from_cam.IsFinite()) return std::numeric_limits<double>::quiet_NaN();
   const Eigen::MatrixXd B = Basis();
-  const Eigen::VectorXd x = B.transpose() * Perturbation(state_.world_from_cam, world_from_cam);
+  const Eigen::VectorXd x = B.transpose() * WorldPerturbation(state_.world_from_cam, world_from_cam);
   const Eigen::MatrixXd S = B.transpose() * (state_.covariance + estimate_covariance) * B;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
   if (ldlt.info() != Eigen::Success || !S.allFinite()) return std::numeric_limits<double>::infinity();
