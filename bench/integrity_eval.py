@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""bench/run sections g, h, i: integrity, global localization, kidnaps.
+"""bench/run sections g, h, i, j: integrity, global localization, kidnaps, from nothing.
 
     bench/integrity_eval.py --ulysse BIN --out DIR [--frames N] [--seeds 201-212]
                             [--jobs 2] [--every K] [--teabox DIR] SECTION...
@@ -21,6 +21,12 @@ built-in sites, on seeds below 100 and on 101-112; judge it on seeds from 201 on
      odometry) on every K-th frame of each site's 100 % run, and on
      teabox-blender when --teabox is given: right, wrong-OK, ambiguous (truth
      among the hypotheses), failed, median and p95 time. One core per job.
+  j  from nothing: g's runs at 100 %, 75 % and 50 % (the same sequences)
+     tracked with `ulysse track --init global` (no first pose, no
+     correspondences: the global search on the first frames, then the
+     tracker's candidates until one is told apart). Per run: frames until it
+     is first right whatever the status (not LOST), until it is first OK and
+     right, wrong-OK frames, successful frames after the first OK.
   i  kidnaps: every site, odometry 75 %, carried unseen after frame 25 to
      path position 50 and after frame 55 to position 10 (80 frames). Per
      kidnap: frames until the status is no longer OK (1 = the first frame
@@ -107,8 +113,8 @@ class Bench:
     def config_args(self):
         return ['--config', self.a.config] if self.a.config else []
 
-    def track(self, seq, report, extra=()):
-        return run([self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', 'pose', '--report', report]
+    def track(self, seq, report, extra=(), init='pose'):
+        return run([self.a.ulysse, 'track', '--sequence', seq, '--quiet', '--init', init, '--report', report]
                    + self.config_args() + list(extra), report[:-5] + '.log')
 
     # ------------------------------------------------------------------ g
@@ -301,6 +307,83 @@ class Bench:
             del s['times']
         self.write('h', {'sites': list(per_site.values())}, lines)
 
+    # ------------------------------------------------------------------ j
+    def section_j(self):
+        d = os.path.join(self.out, 'j')
+        os.makedirs(d, exist_ok=True)
+        g = os.path.join(self.out, 'g')
+        runs = []
+        for i, (name, site_dir) in enumerate(self.sites):
+            for j, (label, scale, extra) in enumerate(VARIATIONS):
+                if extra:
+                    continue
+                runs.append((name, site_dir, label, scale, 1000 + 10 * i + j))
+
+        def job(r):
+            name, site_dir, label, scale, seed = r
+
+            def go(slot):
+                # g's sequence (same seed and options), rendered here if g did not run.
+                seq = os.path.join(g, '%s_odo%s' % (name, label.replace('%', '')))
+                self.simulate(site_dir, seq, ['--frames', str(self.a.frames), '--seed', str(seed),
+                                              '--odometry-scale', scale, '--odometry-yaw-scale', scale])
+                report = os.path.join(d, os.path.basename(seq) + '.json')
+                self.track(seq, report, init='global')
+                return report
+            return go
+        os.makedirs(g, exist_ok=True)
+        reports = self.parallel([job(r) for r in runs])
+        rows = []
+        for (name, _, label, _, _), report in zip(runs, reports):
+            row = {'site': name, 'odometry': label}
+            try:
+                fr = json.load(open(report))['frames']
+            except (OSError, ValueError, KeyError) as e:
+                row['error'] = str(e)
+                rows.append(row)
+                continue
+            right_ok = next((i + 1 for i, f in enumerate(fr) if f['status'] == 'OK' and f.get('success')), None)
+            row.update({'frames': len(fr),
+                        'frames_to_found': next((i + 1 for i, f in enumerate(fr) if f.get('success')), None),
+                        'frames_to_right_ok': right_ok,
+                        'wrong_ok': sum(f['status'] == 'OK' and not f.get('success') for f in fr),
+                        'ok': sum(f['status'] == 'OK' for f in fr),
+                        'lost': sum(f['status'] == 'LOST' for f in fr),
+                        'success': sum(bool(f.get('success')) for f in fr),
+                        'frames_after_ok': 0 if right_ok is None else len(fr) - right_ok + 1,
+                        'success_after_ok': 0 if right_ok is None else sum(bool(f.get('success'))
+                                                                           for f in fr[right_ok - 1:])})
+            rows.append(row)
+        fmt = lambda v: '-' if v is None else str(v)
+        lines = ['   %-14s %5s %6s %9s %12s %8s %4s %5s %8s %14s' % (
+            'site', 'odom', 'frames', 'to right', 'to right OK', 'wrong-OK', 'OK', 'LOST', 'success',
+            'success after')]
+        for r in rows:
+            if 'error' in r:
+                lines.append('   %-14s %5s no report (%s)' % (r['site'], r['odometry'], r['error']))
+                continue
+            lines.append('   %-14s %5s %6d %9s %12s %8d %4d %5d %7.1f%% %14s' % (
+                r['site'], r['odometry'], r['frames'], fmt(r['frames_to_found']), fmt(r['frames_to_right_ok']),
+                r['wrong_ok'], r['ok'], r['lost'], 100.0 * r['success'] / max(1, r['frames']),
+                '-' if not r['frames_after_ok'] else '%d/%d' % (r['success_after_ok'], r['frames_after_ok'])))
+        good = [r for r in rows if 'error' not in r]
+        within = lambda key, n: sum(1 for r in good if r[key] is not None and r[key] <= n)
+        later_never = lambda key: (sum(1 for r in good if r[key] is not None and r[key] > 10),
+                                   sum(1 for r in good if r[key] is None))
+        after = sum(r['frames_after_ok'] for r in good)
+        lines.append('   all: %d runs, %d frames; OK and right within 10 frames: %d, later: %d, never: %d; right '
+                     'whatever the status within 10 frames: %d, later: %d, never: %d; wrong-OK frames: %d; '
+                     'success %.1f%%, after the first right OK %.1f%% (%d frames)' % (
+                         len(good), sum(r['frames'] for r in good), within('frames_to_right_ok', 10),
+                         *later_never('frames_to_right_ok'), within('frames_to_found', 10),
+                         *later_never('frames_to_found'), sum(r['wrong_ok'] for r in good),
+                         100.0 * sum(r['success'] for r in good) / max(1, sum(r['frames'] for r in good)),
+                         100.0 * sum(r['success_after_ok'] for r in good) / max(1, after), after))
+        lines.append('   ulysse track --init global (no first pose); counts are frames from the first (1 = the '
+                     'first frame); "-" = not within the run; success after: successful frames from the first '
+                     'right OK frame on')
+        self.write('j', {'runs': rows}, lines)
+
     # ------------------------------------------------------------------ i
     def section_i(self):
         d = os.path.join(self.out, 'i')
@@ -422,7 +505,7 @@ def main():
                     '(e.g. bands.enabled false, to compare with the default on the same sequences)')
     ap.add_argument('--over-reporting', action='store_true',
                     help='g: also every site with odometry at 130 %% and 150 %% of the true motion')
-    ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i'])
+    ap.add_argument('sections', nargs='+', choices=['g', 'h', 'i', 'j'])
     a = ap.parse_args()
     b = Bench(a)
     for s in a.sections:

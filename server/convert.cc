@@ -433,6 +433,8 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
     p->set_frames(c.frames);
     p->set_misses(c.misses);
     p->set_leads(c.leads);
+    p->set_translation_scale(c.translation_scale);
+    p->set_rotation_scale(c.rotation_scale);
   }
   out->set_candidates_complete(s.candidates_complete);
 }
@@ -530,6 +532,10 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
     pc.frames = c.frames();
     pc.misses = c.misses();
     pc.leads = c.leads();
+    // Not finite, or out of any odometry's range: none yet (learnt again).
+    auto scale = [](double k) { return std::isfinite(k) && k > 0 && k < 100 ? k : 0.0; };
+    pc.translation_scale = scale(c.translation_scale());
+    pc.rotation_scale = scale(c.rotation_scale());
     state.candidates.push_back(pc);
   }
   state.candidates_complete = s.candidates_complete();

@@ -142,19 +142,39 @@ Matrix6 ImageCovariance(const M4Outcome& e, double floor_px) {
   return e.summary.covariance_unit_px * (sigma * sigma);
 }
 
-// The covariance of a pose the checks refused: the image's, widened by how far
-// each pose it was weighed against lies from it (the belief; an ambiguous
-// frame's rival). One of them is wrong and the frame does not say which, so
-// the reported pose is as uncertain as their disagreement: along each offset
+// The covariance of a pose the frame could not tell from others: `cov`,
+// widened by how far each pose it was weighed against lies from it (a refused
+// frame's belief and rival; the copies a pose under test is not yet told
+// from). One of them is wrong and the frame does not say which, so the
+// reported pose is as uncertain as their disagreement: along each offset
 // (world-frame perturbations, as M2's covariance).
-Matrix6 RefusedPoseCovariance(const Matrix6& image_cov, const Rigid3& estimate, const std::vector<Rigid3>& weighed) {
-  Matrix6 cov = image_cov;
+Matrix6 WidenedTowards(const Matrix6& cov_in, const Rigid3& estimate, const std::vector<Rigid3>& weighed) {
+  Matrix6 cov = cov_in;
   for (const Rigid3& other : weighed) {
     const Vector6 offset = WorldPerturbation(estimate, other);
     cov.block<3, 3>(0, 0) += offset.head<3>() * offset.head<3>().transpose();
     cov.block<3, 3>(3, 3) += offset.tail<3>() * offset.tail<3>().transpose();
   }
   return cov;
+}
+
+// Whether a candidate's fit shows a place as an OK pose must: the error of
+// its matches and the share of the visible edges they are. Candidates of a
+// global search are weighed against each other, and all of them can be wrong
+// where the view is poor or the truth was not found; the one that leads them
+// must also fit the image on its own.
+bool FitsAsOk(double mean_error_px, double coverage, const TrackerConfig& config) {
+  return mean_error_px <= config.status.max_error_ok_px && coverage >= config.integrity.min_coverage_ok;
+}
+
+// The odometry scales a search tries: `steps` over the filter's range where
+// searched, else the calibration's alone.
+std::vector<double> ScalesTried(bool searched, double calibrated, const MotionFilter& filter, int steps) {
+  if (!searched || steps < 2) return {calibrated};
+  const auto [lo, hi] = filter.ScaleRange();
+  std::vector<double> v;
+  for (int i = 0; i < steps; ++i) v.push_back(lo + (hi - lo) * i / (steps - 1));
+  return v;
 }
 
 bool Distinct(const Rigid3& a, const Rigid3& b, double distance_m, double angle_deg) {
@@ -347,8 +367,7 @@ void Localizer::AcceptRelocalization(const RelocalizeResult& result, long long a
     if (state_.coasted_frames > 0) {
       const PoseHypothesis& front = result.hypotheses.front();
       const bool shows_a_place = front.matches >= config_.status.min_matches_ok &&
-                                 front.mean_error_px <= config_.status.max_error_ok_px &&
-                                 front.coverage >= config_.integrity.min_coverage_ok;
+                                 FitsAsOk(front.mean_error_px, front.coverage, config_);
       const bool keeps_the_belief =
           std::any_of(result.hypotheses.begin(), result.hypotheses.end(), [&](const PoseHypothesis& h) {
             return h.score >= kCandidateShare * best && believed(h);
@@ -747,12 +766,58 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     o.match.check_gradient = false;
     std::vector<M4Outcome> outcomes;
     double best = 0;
+    // Before a fused step has taught the odometry's scale (a start from
+    // nothing) the calibration is its range's middle, 1.33 for the default
+    // 50-150 %: an odometry that is right moved every candidate a third too
+    // far, and M4 from 10-20 cm off lost the right one in a sparse view
+    // (hall-641 at 100 %: dropped after 2 frames, the run LOST throughout).
+    // Then a candidate without scales of its own is moved at each scale the
+    // track's scale search tries and keeps the step that explains the most;
+    // from its refined steps it learns its scales, and keeps to them.
+    const int steps = cfg.odometry.scale_search_steps;
+    const bool translation_learnt = filter_.TranslationScaleLearnt();
+    const bool rotation_learnt = filter_.RotationScaleLearnt();
+    const bool long_step = robot_motion && robot_motion->translation.norm() >= kScaleTeachingStepM;
+    const bool turn = robot_motion && Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >=
+                                          kScaleTeachingTurnDeg;
+    auto blend = [](double own, double seen) { return own > 0 ? 0.5 * (own + seen) : seen; };
     for (PoseCandidate& c : state_.candidates) {
-      if (robot_motion) {
-        c.world_from_cam =
-            c.world_from_cam * filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam).prev_cam_from_cam;
+      if (!robot_motion) {
+        outcomes.push_back(RefineM4(evidence, c.world_from_cam, o));
+      } else {
+        const double kt = !translation_learnt && c.translation_scale > 0 ? c.translation_scale
+                                                                         : filter_.TranslationScale();
+        const double kr = !rotation_learnt && c.rotation_scale > 0 ? c.rotation_scale : filter_.RotationScale();
+        const std::vector<double> translation_scales =
+            ScalesTried(!translation_learnt && c.translation_scale <= 0 && long_step, kt, filter_, steps);
+        const std::vector<double> rotation_scales =
+            ScalesTried(!rotation_learnt && c.rotation_scale <= 0 && turn, kr, filter_, steps);
+        // Its own (or the calibration's) step first; another must explain clearly more.
+        const Rigid3 from = c.world_from_cam;
+        PredictedMotion step = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, kt, kr);
+        c.world_from_cam = from * step.prev_cam_from_cam;
+        M4Outcome moved = RefineM4(evidence, c.world_from_cam, o);
+        if (translation_scales.size() > 1 || rotation_scales.size() > 1) {
+          double to_beat = moved.valid ? kScaleSearchGain * moved.support_px : 0;
+          for (const double ts : translation_scales) {
+            for (const double rs : rotation_scales) {
+              const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ts, rs);
+              M4Outcome e = RefineM4(evidence, from * m.prev_cam_from_cam, o);
+              if (!e.valid || e.support_px <= to_beat) continue;
+              to_beat = e.support_px;
+              step = m;
+              c.world_from_cam = from * m.prev_cam_from_cam;
+              moved = std::move(e);
+            }
+          }
+        }
+        if (moved.valid) {
+          const auto [seen_t, seen_r] = filter_.ScalesOfStep(from, moved.cam_from_world.Inverse(), step);
+          if (!translation_learnt && long_step) c.translation_scale = blend(c.translation_scale, seen_t);
+          if (!rotation_learnt && turn) c.rotation_scale = blend(c.rotation_scale, seen_r);
+        }
+        outcomes.push_back(std::move(moved));
       }
-      outcomes.push_back(RefineM4(evidence, c.world_from_cam, o));
       // Image support alone, not the global search's score: over several
       // frames its precision factor decided too soon on weak views (a
       // corridor's far end, 10-16 edges in view: a wrong candidate adopted
@@ -816,7 +881,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                          std::none_of(kept.begin() + 1, kept.end(),  // a tie all along is no lead
                                       [&](const auto& k) { return led_every_frame(k.first); });
     const bool clear = by_evidence || by_lead;
-    if (alone || clear) {
+    // The one that leads, or the last left, is adopted only once it also fits
+    // this image as an OK pose must (its error, its share of the visible
+    // edges; not the number of matches, which a sparse view never reaches):
+    // of 162 adoptions in runs from nothing and after kidnaps (seeds 569-604,
+    // 629-652), the 43 wrong ones (0.9-9.7 m or 6-180 deg off: the truth not
+    // among the candidates, or a copy the images favoured) mostly fitted like
+    // 4 of 41 visible edges or at 2-3.7 px, and 35 of them fail this; all 119
+    // right ones pass it on the frame they were adopted.
+    const bool fits = !kept.empty() && (!cfg.relocalization.adopt_fitting_only ||
+                                        FitsAsOk(kept[0].second.summary.mean_error_px, kept[0].second.coverage, cfg));
+    if ((alone || clear) && fits) {
       RelocalizeResult rr;
       rr.status = RelocalizeStatus::kOk;
       rr.world_from_cam = kept[0].first.world_from_cam;
@@ -829,6 +904,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
                                          kept[0].first.frames,
                                          std::exp(kept[0].first.log_evidence - kept[1].first.log_evidence));
       AcceptRelocalization(rr, state_.steps);
+      // The track starts from the scales the candidate's steps showed, as
+      // uncertain as the calibration's prior (its scale search goes on).
+      MotionFilterState fs = filter_.state();
+      if (!translation_learnt && kept[0].first.translation_scale > 0) {
+        fs.translation_sum = kept[0].first.translation_scale * fs.translation_information;
+      }
+      if (!rotation_learnt && kept[0].first.rotation_scale > 0) {
+        fs.rotation_sum = kept[0].first.rotation_scale * fs.rotation_information;
+      }
+      filter_.Restore(fs);
+      state_.filter = fs;
       state_.unverified_remaining = kUnverifiedFrames;
       fill_from(kept[0].second);
       state_.matched = result.matched;
@@ -848,10 +934,18 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       set_lost("the ambiguous relocalization's candidates could not be told apart");
       return false;
     }
-    set_lost(state_.candidates.size() == 1
-                 ? std::string("one candidate pose from a global localization; checking it over the next frames")
-                 : "ambiguous: " + std::to_string(state_.candidates.size()) +
-                       " candidate poses explain the images alike; telling them apart by odometry and images");
+    std::string why = state_.candidates.size() == 1
+                          ? std::string("one candidate pose from a global localization; checking it over the next frames")
+                          : "ambiguous: " + std::to_string(state_.candidates.size()) +
+                                " candidate poses explain the images alike; telling them apart by odometry and images";
+    if (alone || clear) {
+      why += std::string("; the ") + (alone ? "one left" : "leading one") +
+             Format(" fits this image poorly (mean error %.2f px, %.0f%% of the visible edges matched; adopting "
+                    "needs <= %.2f px, %.0f%%)",
+                    kept[0].second.summary.mean_error_px, 100 * kept[0].second.coverage, cfg.status.max_error_ok_px,
+                    100 * cfg.integrity.min_coverage_ok);
+    }
+    set_lost(why);
     RelocalizeResult rr;
     rr.status = RelocalizeStatus::kAmbiguous;
     for (auto& [c, e] : kept) {
@@ -926,18 +1020,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // which make the prediction: the belief moved by them, its uncertainty the
   // same, so that M2's prior does not pull the image towards the range's middle.
   if (search_scale) {
-    // The scales tried: scale_search_steps over the range where searched,
-    // else the calibration's.
-    auto scales = [&](bool searched, double calibrated) {
-      if (!searched) return std::vector<double>{calibrated};
-      const int n = cfg.odometry.scale_search_steps;
-      const auto [lo, hi] = filter_.ScaleRange();
-      std::vector<double> v;
-      for (int i = 0; i < n; ++i) v.push_back(lo + (hi - lo) * i / (n - 1));
-      return v;
-    };
-    const std::vector<double> translation_scales = scales(search_translation, filter_.TranslationScale());
-    const std::vector<double> rotation_scales = scales(search_rotation, filter_.RotationScale());
+    const int n = cfg.odometry.scale_search_steps;
+    const std::vector<double> translation_scales =
+        ScalesTried(search_translation, filter_.TranslationScale(), filter_, n);
+    const std::vector<double> rotation_scales = ScalesTried(search_rotation, filter_.RotationScale(), filter_, n);
     result.integrity.scale_search_starts = 1 + static_cast<int>(translation_scales.size() * rotation_scales.size());
     M4Outcome best = run_m4(predicted, m4);
     double to_beat = best.valid ? kScaleSearchGain * best.support_px : 0;
@@ -1113,12 +1199,28 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     double innovation = 0;
   };
   std::vector<Rival> rivals;
+  std::vector<M4Outcome> distant_copies;  // under test: rivals out of the motion's bounds (below)
   const double m4_before_rivals = m4_ms;
   if (icfg.enabled && consistent(nu)) {
     const Rigid3 est = chosen.cam_from_world.Inverse();
     auto add_rival = [&](M4Outcome e) {
-      if (!e.valid || judge(e).status == TrackStatus::kLost) return;
+      if (!e.valid) return;
       const Rigid3 pose = e.cam_from_world.Inverse();
+      if (judge(e).status == TrackStatus::kLost) {
+        // A pose under test is told from its copies wherever they lie: its
+        // own motion from the previous pose is what is in doubt, so a copy
+        // dropped only for a motion out of bounds from there still counts
+        // against it (every copy of an aisle seen from its other end is:
+        // corridor-576 after a kidnap, its truth 7 m away at 1.09 times the
+        // estimate's support, dropped so on each frame; "told apart", the
+        // estimate was OK 180 deg off). It does not make the frame
+        // ambiguous: the track's own decisions stay the prediction's.
+        if (under_test && Distinct(pose, est, icfg.rival_min_distance_m, icfg.rival_min_angle_deg) &&
+            JudgeBasic(e, cfg.status, false, previous, motion_, bounds, widen).status != TrackStatus::kLost) {
+          distant_copies.push_back(std::move(e));
+        }
+        return;
+      }
       if (!Distinct(pose, est, icfg.rival_min_distance_m, icfg.rival_min_angle_deg)) return;
       for (const Rival& r : rivals) {
         if (!Distinct(pose, r.outcome.cam_from_world.Inverse(), icfg.rival_min_distance_m,
@@ -1162,12 +1264,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   const Rigid3 estimate = chosen.cam_from_world.Inverse();
   bool ambiguous = false;
   double strongest_rival_ratio = 0;  // excluded or not
+  // Rivals explaining half as much or more: a pose under test is not told from them.
+  std::vector<Rigid3> untold;
   Rigid3 rival_pose;                 // the rival that decides (fig.rival_*)
   {
     double best_ratio = -1;
     for (const Rival& r : rivals) {
       const double ratio = chosen.support_px > 0 ? r.outcome.support_px / chosen.support_px : 0.0;
       strongest_rival_ratio = std::max(strongest_rival_ratio, ratio);
+      if (ratio >= kUnverifiedRivalRatio) untold.push_back(r.outcome.cam_from_world.Inverse());
       // The prediction (after a reset: the given pose) excludes it.
       // Not while the track is unverified: its prediction is the choice under test.
       const bool excluded = icfg.enabled && r.innovation > gate && state_.unverified_remaining == 0;
@@ -1185,6 +1290,16 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       }
     }
     ambiguous = best_ratio >= icfg.rival_ratio && !fig.rival_excluded;
+    // Those count when they explain the image alike (rival_ratio, as an
+    // ambiguous frame's rival): a corridor's half-turn copy shares its long
+    // lines and explains 50-80 % of the truth's support on most frames, and
+    // the track would never be OK again after a kidnap there.
+    for (const M4Outcome& e : distant_copies) {
+      const double ratio = chosen.support_px > 0 ? e.support_px / chosen.support_px : 0.0;
+      if (ratio < icfg.rival_ratio) continue;
+      strongest_rival_ratio = std::max(strongest_rival_ratio, ratio);
+      untold.push_back(e.cam_from_world.Inverse());
+    }
   }
   fig.innovation_sigma = nu;
   fig.support_px = chosen.support_px;
@@ -1229,10 +1344,15 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     fused.Fuse(estimate, image_cov, state_.previous_fused && !init ? step_motion : std::nullopt,
                state_.previous_fused && !init ? &previous_fused : nullptr);
     reported_cov = fused.state().covariance;
+    // A pose under test that this frame does not tell from its copies (it
+    // stays unverified, below) is as uncertain as its offset to them: the
+    // track goes on from it, but it may be the copy (runs from nothing:
+    // poses 0.4-10 m or 180 deg off, reported with a sigma of 6-9 mm).
+    if (under_test) reported_cov = WidenedTowards(reported_cov, estimate, untold);
   } else {
     std::vector<Rigid3> weighed = {predicted};
     if (ambiguous) weighed.push_back(rival_pose);
-    reported_cov = RefusedPoseCovariance(image_cov, estimate, weighed);
+    reported_cov = WidenedTowards(image_cov, estimate, weighed);
   }
   fig.position_sigma_m = filter_.PositionSigma(reported_cov);
   fig.rotation_sigma_deg = filter_.RotationSigmaDeg(reported_cov);
@@ -1331,7 +1451,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   }
   fig.confirming = state_.confirm_remaining;
   // A pose under test is told from its symmetric copies on a frame where no
-  // rival, copies included whether the prediction excludes them or not,
+  // rival, copies included whether the prediction excludes them or not (and
+  // those beyond the motion's bounds that explain the image alike, above),
   // explains half as much of the image; until that happened on enough
   // frames it is not OK.
   auto verify = [&](int* remaining, const std::string& chosen_how) {

@@ -142,6 +142,13 @@ struct PoseCandidate {
   int frames = 0;           // frames it was scored on
   int misses = 0;           // frames in a row it explained little (dropped at 2)
   int leads = 0;            // frames on which it explained the most
+  // The odometry's scales (true / odometry; translation, heading) its own
+  // steps showed, while the track's calibration has not learnt them (0: none
+  // yet). A candidate keeps to its scales: the odometry moves every copy of
+  // the truth alike, and a copy that fits only with another scale on each
+  // frame is sliding along a repetitive site.
+  double translation_scale = 0;
+  double rotation_scale = 0;
 };
 
 // A global localization a Step asked for in deferred mode: the frame's

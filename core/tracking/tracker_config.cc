@@ -281,6 +281,7 @@ const std::vector<Field>& Fields() {
                     ULYSSE_REF(double, relocalization.symmetric_ambiguity_ratio), 0, true));
     f.push_back(Int("relocalization.candidate_lead_frames",
                     ULYSSE_REF(int, relocalization.candidate_lead_frames), 0));
+    f.push_back(Bool("relocalization.adopt_fitting_only", ULYSSE_REF(bool, relocalization.adopt_fitting_only)));
     f.push_back(Int("relocalization.separation_pairs_among",
                     ULYSSE_REF(int, relocalization.separation_pairs_among), 0));
     // dead reckoning through views without enough model edges

@@ -225,6 +225,11 @@ struct RelocalizationOptions {
   // warehouse's periodic copies) every candidate may be wrong, and one of them
   // leads all the same. 0: only the evidence ratio decides.
   int candidate_lead_frames = 3;
+  // The candidate that leads (or is the last left) is adopted only once it
+  // fits the frame as an OK pose must: its mean error at most
+  // status.max_error_ok_px over at least integrity.min_coverage_ok of the
+  // visible edges (false: whatever its fit, as before 2026-12-23).
+  bool adopt_fitting_only = true;
   // A global localization is OK only if the winner stays within the
   // integrity's separation bound (max_twin_shift_m / _deg) when fitted
   // without its twin matches, without each match, and without each pair

@@ -22,6 +22,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   a.frames = 3;
   a.misses = 1;
   a.leads = 2;
+  a.translation_scale = 1.25;
+  a.rotation_scale = 0.9;
   PoseCandidate b = a;
   b.world_from_cam = Rigid3(Eigen::Quaterniond::Identity(), Vector3(-4, 0, 5));
   b.leads = 0;
@@ -55,6 +57,8 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
     EXPECT_EQ(out.frames, in.frames);
     EXPECT_EQ(out.misses, in.misses);
     EXPECT_EQ(out.leads, in.leads);
+    EXPECT_DOUBLE_EQ(out.translation_scale, in.translation_scale) << "a stored candidate keeps to its scales";
+    EXPECT_DOUBLE_EQ(out.rotation_scale, in.rotation_scale);
   }
   // A set cut short stays so.
   state.candidates_complete = false;

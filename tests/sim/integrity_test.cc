@@ -828,18 +828,145 @@ TEST(GlobalLocalization, TrackerStartsWithoutAPose) {
   options.frames = 20;
   options.seed = 16;
   const SimulatedRun run("airlock", options);
-  auto localizer = run.MakeLocalizer();
-  localizer->ResetGlobal();
   int ok_right = 0;
-  for (size_t i = 0; i < run.size(); ++i) {
-    const StepResult r = localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  run.TrackFromNothing({}, 0, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
     if (r.status == TrackStatus::kOk) {
       EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
       ++ok_right;
     }
-  }
+  });
   EXPECT_GE(ok_right, 10);  // of 20 (12 on seed 16; the first two are confirming)
+}
+
+// The generated hall-641 (a fixture), no first pose, an odometry that is
+// right (100 %): a sparse hall, 1-13 model edges in view. The first frame's
+// search gives one candidate, right but loosely fixed. Before a fused step has
+// taught the odometry's scale, the calibration is its range's middle (1.33):
+// moved by it the candidate was 9 cm off on the next frame, 18 cm on the one
+// after, M4 found no pose from there and it was dropped; the run stayed LOST
+// or took wrong candidates (4 of 41 edges matched, metres off) for 80 frames.
+// Candidates are now moved at each scale the track's scale search tries.
+TEST(GlobalLocalization, CandidatesFollowTheOdometryBeforeItsScaleIsLearnt) {
+  sim::RunOptions options;
+  options.frames = 80;  // g's run (the path's pace depends on its length); its first 8 frames
+  options.seed = 1030;
+  options.odometry_scale = 1.0;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/hall-641", options);
+  // scale_search_steps 1: no scale is searched, by the track or for the
+  // candidates (as the candidates were moved before).
+  for (const int steps : {TrackerConfig{}.odometry.scale_search_steps, 1}) {
+    SCOPED_TRACE("scale_search_steps " + std::to_string(steps));
+    TrackerConfig config;
+    config.odometry.scale_search_steps = steps;
+    int right = 0;
+    run.TrackFromNothing(config, 8, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kLost) return;
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported";
+      ++right;
+    });
+    if (steps > 1) {
+      EXPECT_GE(right, 3) << "the candidate was lost";  // frames 4-7 (5 before the candidate is adopted)
+    } else {
+      EXPECT_EQ(right, 0) << "the fixture no longer needs the change";
+    }
+  }
+}
+
+// The built-in warehouse, no first pose, odometry at 50 %: the first frame's
+// candidates are the truth and copies of it along the aisle; one of the
+// copies, 19 cm and 2.4 deg off, explains the most of frames 2-8, at 1.7-2.2 px
+// of mean error. It was adopted on frame 8 (4 times the next one's
+// evidence), refused on the next frames, and the track LOST until frame 27.
+// A candidate is adopted only on a frame it fits as an OK pose must
+// (relocalization.adopt_fitting_only); until then the frame is LOST and says
+// why, and the truth is adopted once the images tell it apart.
+TEST(GlobalLocalization, ACandidateThatFitsItsImagePoorlyIsNotAdopted) {
+  sim::RunOptions options;
+  options.frames = 80;  // g's run (the path's pace depends on its length); its first 22 frames
+  options.seed = 1022;
+  options.odometry_scale = 0.5;
+  const SimulatedRun run("warehouse", options);
+  for (const bool fitting_only : {true, false}) {
+    SCOPED_TRACE(fitting_only ? "adopt_fitting_only" : "any fit adopted");
+    TrackerConfig config;
+    config.relocalization.adopt_fitting_only = fitting_only;
+    int poor_leads = 0, adopted_wrong = 0, adopted_right = 0;
+    run.TrackFromNothing(config, 22, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      poor_leads += r.reason.find("fits this image poorly") != std::string::npos;
+      if (r.path != "global") return;
+      ++(run.Right(r.world_from_cam, i) ? adopted_right : adopted_wrong);
+    });
+    if (fitting_only) {
+      EXPECT_GE(poor_leads, 1) << "the fixture no longer shows the case";
+      EXPECT_EQ(adopted_wrong, 0);
+      EXPECT_GE(adopted_right, 1);
+    } else {
+      EXPECT_GE(adopted_wrong, 1) << "the fixture no longer needs the rule";
+    }
+  }
+}
+
+// The generated warehouse-631 (a fixture: a partial model of a repetitive
+// aisle), no first pose, odometry at 50 %. From frame 47 the track holds a
+// candidate 3-13 m and 180 deg off: the truth is its half-turn copy, which
+// faces the aisle's end the model lacks. With candidates moved at the
+// odometry's scales (above) and rivals beyond the motion's bounds dropped,
+// the wrong pose was "told" from its copies and OK 3-6 m off from frame 74;
+// copies beyond the bounds that explain the image alike now keep it
+// unverified (next test). The pose under test says how far off it may be.
+TEST(GlobalLocalization, APartialRepetitiveModelFromNothingIsNotOkWrong) {
+  sim::RunOptions options;
+  options.frames = 80;
+  options.seed = 1052;
+  options.odometry_scale = 0.5;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/warehouse-631", options);
+  int far_unverified = 0, far_unverified_within_3_sigma = 0;
+  run.TrackFromNothing({}, 0, [&](size_t i, const StepResult& r) {
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    const double off_m = PositionDistance(r.world_from_cam, run.Truth(i));
+    if (r.status == TrackStatus::kDegraded && off_m > 0.5 && r.reason.find("unverified") != std::string::npos) {
+      ++far_unverified;
+      far_unverified_within_3_sigma += off_m <= 3 * r.integrity.position_sigma_m;
+    }
+  });
+  EXPECT_GE(far_unverified, 10) << "the fixture no longer shows the case";
+  EXPECT_GE(far_unverified_within_3_sigma, far_unverified * 3 / 4);  // 26 of 30 when written
+}
+
+// The generated corridor-576 (a fixture), odometry 75 %, carried after frame
+// 25 to path position 50 and after 55 to position 10 (bench i's run). After
+// the second carry the track adopts a candidate 7.4 m and 180 deg off (frame
+// 63): the truth is its half-turn copy, which explains as much of the image
+// (1.09 times its support) but lies beyond the motion's bounds from the
+// previous pose, and rivals out of bounds were dropped: with none left the
+// pose was "told" from its copies on two frames and OK 180 deg off from frame
+// 72. A pose under test now counts such copies against it: unverified, its
+// sigma spanning them.
+TEST(Kidnap, ACopyBeyondTheMotionsBoundsKeepsAPoseUnderTestUnverified) {
+  sim::RunOptions options;
+  options.frames = 80;
+  options.seed = 2010;
+  options.odometry_scale = 0.75;
+  options.kidnaps = {{25, 50}, {55, 10}};
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/corridor-576", options);
+  int far_unverified = 0, far_unverified_within_3_sigma = 0;
+  run.Track({}, [&](size_t i, const StepResult& r) {
+    SCOPED_TRACE(Describe(r, i));
+    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    const double off_m = PositionDistance(r.world_from_cam, run.Truth(i));
+    if (i > 55 && r.status == TrackStatus::kDegraded && off_m > 0.5 && r.reason.find("unverified") != std::string::npos) {
+      ++far_unverified;
+      far_unverified_within_3_sigma += off_m <= 3 * r.integrity.position_sigma_m;
+    }
+  });
+  EXPECT_GE(far_unverified, 5) << "the fixture no longer shows the case";
+  EXPECT_EQ(far_unverified_within_3_sigma, far_unverified) << "a pose under test said it was surer than it is";
 }
 
 // Steps through the run until an ambiguous answer's candidate is adopted

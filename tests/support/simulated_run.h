@@ -4,6 +4,7 @@
 // Localizer through it.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -72,6 +73,16 @@ class SimulatedRun {
     auto localizer = MakeLocalizer(config);
     localizer->Reset(sequence_.initial_world_from_cam.value());
     for (size_t i = 0; i < size(); ++i) visit(i, localizer->Step(Image(i), OdometryOf(i), sequence_.frames[i].timestamp));
+    return localizer;
+  }
+  // The same from no pose at all (`ulysse track --init global`), over the
+  // first `frames` frames (all: 0).
+  template <typename Visit>
+  std::unique_ptr<Localizer> TrackFromNothing(const TrackerConfig& config, size_t frames, Visit visit) const {
+    auto localizer = MakeLocalizer(config);
+    localizer->ResetGlobal();
+    const size_t n = frames == 0 ? size() : std::min(frames, size());
+    for (size_t i = 0; i < n; ++i) visit(i, localizer->Step(Image(i), OdometryOf(i), sequence_.frames[i].timestamp));
     return localizer;
   }
   // Within 5 cm and 1 degree of the truth of frame i.
