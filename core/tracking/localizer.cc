@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <tuple>
@@ -512,14 +513,39 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // taught the distance: later the image's pose would make the prediction of
   // a step the odometry should vet (warehouse-515 at 50 %: a turn after 12
   // straight frames).
+  // The odometry's step is long enough, or turns enough, to teach its scale.
+  const bool long_step = robot_motion && robot_motion->translation.norm() >= kScaleTeachingStepM;
+  const bool turn =
+      robot_motion && Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >= kScaleTeachingTurnDeg;
   bool search_translation = false, search_rotation = false;
   if (from_odometry && state_.previous_fused && filter_.state().valid && cfg.odometry.scale_search_steps > 1 &&
       !filter_.TranslationScaleLearnt()) {
-    search_translation = robot_motion->translation.norm() >= kScaleTeachingStepM;
-    search_rotation = !filter_.RotationScaleLearnt() &&
-                      Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >= kScaleTeachingTurnDeg;
+    search_translation = long_step;
+    search_rotation = !filter_.RotationScaleLearnt() && turn;
   }
   const bool search_scale = search_translation || search_rotation;
+  // A scale search's step: M4 from `from` moved by the odometry at each pair
+  // of scales tried; `*best` (M4 from the calibration's step) stands unless
+  // one explains clearly more of the image (kScaleSearchGain). Returns the
+  // winner's start (`from` moved at its scales), unchanged if `*best` stood.
+  auto best_scaled_step = [&](const Rigid3& from, const std::vector<double>& translation_scales,
+                              const std::vector<double>& rotation_scales,
+                              const std::function<M4Outcome(const Rigid3&)>& refine, M4Outcome* best,
+                              Rigid3 start) {
+    double to_beat = best->valid ? kScaleSearchGain * best->support_px : 0;
+    for (const double ks : translation_scales) {
+      for (const double kr : rotation_scales) {
+        const Rigid3 moved =
+            from * filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr).prev_cam_from_cam;
+        M4Outcome e = refine(moved);
+        if (!e.valid || e.support_px <= to_beat) continue;
+        to_beat = e.support_px;
+        *best = std::move(e);
+        start = moved;
+      }
+    }
+    return start;
+  };
 
 
   auto finish = [&]() {
@@ -777,9 +803,6 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const int steps = cfg.odometry.scale_search_steps;
     const bool translation_learnt = filter_.TranslationScaleLearnt();
     const bool rotation_learnt = filter_.RotationScaleLearnt();
-    const bool long_step = robot_motion && robot_motion->translation.norm() >= kScaleTeachingStepM;
-    const bool turn = robot_motion && Rad2Deg(RotationVector(robot_motion->RotationMatrix()).norm()) >=
-                                          kScaleTeachingTurnDeg;
     auto blend = [](double own, double seen) { return own > 0 ? 0.5 * (own + seen) : seen; };
     for (PoseCandidate& c : state_.candidates) {
       if (!robot_motion) {
@@ -794,22 +817,13 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
             ScalesTried(!rotation_learnt && c.rotation_scale <= 0 && turn, kr, filter_, steps);
         // Its own (or the calibration's) step first; another must explain clearly more.
         const Rigid3 from = c.world_from_cam;
-        PredictedMotion step = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, kt, kr);
+        const PredictedMotion step = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, kt, kr);
         c.world_from_cam = from * step.prev_cam_from_cam;
         M4Outcome moved = RefineM4(evidence, c.world_from_cam, o);
         if (translation_scales.size() > 1 || rotation_scales.size() > 1) {
-          double to_beat = moved.valid ? kScaleSearchGain * moved.support_px : 0;
-          for (const double ts : translation_scales) {
-            for (const double rs : rotation_scales) {
-              const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ts, rs);
-              M4Outcome e = RefineM4(evidence, from * m.prev_cam_from_cam, o);
-              if (!e.valid || e.support_px <= to_beat) continue;
-              to_beat = e.support_px;
-              step = m;
-              c.world_from_cam = from * m.prev_cam_from_cam;
-              moved = std::move(e);
-            }
-          }
+          c.world_from_cam = best_scaled_step(
+              from, translation_scales, rotation_scales,
+              [&](const Rigid3& start) { return RefineM4(evidence, start, o); }, &moved, c.world_from_cam);
         }
         if (moved.valid) {
           const auto [seen_t, seen_r] = filter_.ScalesOfStep(from, moved.cam_from_world.Inverse(), step);
@@ -906,15 +920,9 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       AcceptRelocalization(rr, state_.steps);
       // The track starts from the scales the candidate's steps showed, as
       // uncertain as the calibration's prior (its scale search goes on).
-      MotionFilterState fs = filter_.state();
-      if (!translation_learnt && kept[0].first.translation_scale > 0) {
-        fs.translation_sum = kept[0].first.translation_scale * fs.translation_information;
-      }
-      if (!rotation_learnt && kept[0].first.rotation_scale > 0) {
-        fs.rotation_sum = kept[0].first.rotation_scale * fs.rotation_information;
-      }
-      filter_.Restore(fs);
-      state_.filter = fs;
+      if (!translation_learnt) filter_.SetTranslationScale(kept[0].first.translation_scale);
+      if (!rotation_learnt) filter_.SetRotationScale(kept[0].first.rotation_scale);
+      state_.filter = filter_.state();
       state_.unverified_remaining = kUnverifiedFrames;
       fill_from(kept[0].second);
       state_.matched = result.matched;
@@ -934,10 +942,11 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       set_lost("the ambiguous relocalization's candidates could not be told apart");
       return false;
     }
-    std::string why = state_.candidates.size() == 1
-                          ? std::string("one candidate pose from a global localization; checking it over the next frames")
-                          : "ambiguous: " + std::to_string(state_.candidates.size()) +
-                                " candidate poses explain the images alike; telling them apart by odometry and images";
+    std::string why =
+        state_.candidates.size() == 1
+            ? std::string("one candidate pose from a global localization; checking it over the next frames")
+            : "ambiguous: " + std::to_string(state_.candidates.size()) +
+                  " candidate poses explain the images alike; telling them apart by odometry and images";
     if (alone || clear) {
       why += std::string("; the ") + (alone ? "one left" : "leading one") +
              Format(" fits this image poorly (mean error %.2f px, %.0f%% of the visible edges matched; adopting "
@@ -1026,16 +1035,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     const std::vector<double> rotation_scales = ScalesTried(search_rotation, filter_.RotationScale(), filter_, n);
     result.integrity.scale_search_starts = 1 + static_cast<int>(translation_scales.size() * rotation_scales.size());
     M4Outcome best = run_m4(predicted, m4);
-    double to_beat = best.valid ? kScaleSearchGain * best.support_px : 0;
-    for (const double ks : translation_scales) {
-      for (const double kr : rotation_scales) {
-        const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr);
-        M4Outcome e = run_m4(previous * m.prev_cam_from_cam, m4);
-        if (!e.valid || e.support_px <= to_beat) continue;
-        to_beat = e.support_px;
-        best = std::move(e);
-      }
-    }
+    best_scaled_step(previous, translation_scales, rotation_scales,
+                     [&](const Rigid3& start) { return run_m4(start, m4); }, &best, predicted);
     if (best.valid) {
       const auto [ks, kr] = filter_.ScalesOfStep(previous, best.cam_from_world.Inverse(), *step_motion);
       const PredictedMotion m = filter_.OdometryMotion(*robot_motion, motion_.robot_from_cam, ks, kr);

@@ -88,6 +88,16 @@ double MotionFilter::RotationScale() const {
   const auto [lo, hi] = ScaleRange();
   return std::clamp(state_.rotation_sum / state_.rotation_information, lo, hi);
 }
+void MotionFilter::SetTranslationScale(double scale) {
+  if (!(scale > 0)) return;
+  const auto [lo, hi] = ScaleRange();
+  state_.translation_sum = std::clamp(scale, lo, hi) * state_.translation_information;
+}
+void MotionFilter::SetRotationScale(double scale) {
+  if (!(scale > 0)) return;
+  const auto [lo, hi] = ScaleRange();
+  state_.rotation_sum = std::clamp(scale, lo, hi) * state_.rotation_information;
+}
 double MotionFilter::RotationScaleSigma() const { return 1.0 / std::sqrt(state_.rotation_information); }
 
 PredictedMotion MotionFilter::OdometryMotion(const Rigid3& prev_robot_from_robot,

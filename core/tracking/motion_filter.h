@@ -118,6 +118,11 @@ class MotionFilter {
   double TranslationScaleSigma() const;
   double RotationScale() const;
   double RotationScaleSigma() const;
+  // Moves the calibrated scale's mean to `scale` (clamped to ScaleRange()),
+  // as certain as it was (0 or less: unchanged): a track that starts from a
+  // candidate whose own steps showed the scale.
+  void SetTranslationScale(double scale);
+  void SetRotationScale(double scale);
   // Whether fused steps have taught the scale as much as its prior says
   // (information at least twice the prior's); until then the calibrated
   // scale is the plausible range's middle, or barely moved from it.

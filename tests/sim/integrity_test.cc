@@ -462,7 +462,9 @@ TEST(IntegrityGate, ARelocalizationToldFromItsCopyByOneImageIsTestedBeforeOk) {
     int relocalized_wrong = 0, doubted = 0;
     run.Track(config, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
       if (r.path == "global" && !run.Right(r.world_from_cam, i)) ++relocalized_wrong;
       doubted += r.reason.find("from a symmetric copy explaining half as much") != std::string::npos;
     });
@@ -493,7 +495,9 @@ TEST(IntegrityGate, AnOdometryOverReportingByHalfIsCalibratedFromItsFirstStep) {
     run.Track(config, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
       const bool right = run.Right(r.world_from_cam, i);
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(right) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(right) << "a wrong pose reported OK";
+      }
       right_frames += r.status != TrackStatus::kLost && right;
       if (i >= 1 && i <= 7) early_ok_right += r.status == TrackStatus::kOk && right;
       // The search runs on the first step only (it teaches the scale), from
@@ -862,7 +866,9 @@ TEST(GlobalLocalization, CandidatesFollowTheOdometryBeforeItsScaleIsLearnt) {
     int right = 0;
     run.TrackFromNothing(config, 8, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
       if (r.status == TrackStatus::kLost) return;
       EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported";
       ++right;
@@ -896,7 +902,9 @@ TEST(GlobalLocalization, ACandidateThatFitsItsImagePoorlyIsNotAdopted) {
     int poor_leads = 0, adopted_wrong = 0, adopted_right = 0;
     run.TrackFromNothing(config, 22, [&](size_t i, const StepResult& r) {
       SCOPED_TRACE(Describe(r, i));
-      if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+      }
       poor_leads += r.reason.find("fits this image poorly") != std::string::npos;
       if (r.path != "global") return;
       ++(run.Right(r.world_from_cam, i) ? adopted_right : adopted_wrong);
@@ -928,7 +936,9 @@ TEST(GlobalLocalization, APartialRepetitiveModelFromNothingIsNotOkWrong) {
   int far_unverified = 0, far_unverified_within_3_sigma = 0;
   run.TrackFromNothing({}, 0, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    }
     const double off_m = PositionDistance(r.world_from_cam, run.Truth(i));
     if (r.status == TrackStatus::kDegraded && off_m > 0.5 && r.reason.find("unverified") != std::string::npos) {
       ++far_unverified;
@@ -958,7 +968,9 @@ TEST(Kidnap, ACopyBeyondTheMotionsBoundsKeepsAPoseUnderTestUnverified) {
   int far_unverified = 0, far_unverified_within_3_sigma = 0;
   run.Track({}, [&](size_t i, const StepResult& r) {
     SCOPED_TRACE(Describe(r, i));
-    if (r.status == TrackStatus::kOk) EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    if (r.status == TrackStatus::kOk) {
+      EXPECT_TRUE(run.Right(r.world_from_cam, i)) << "a wrong pose reported OK";
+    }
     const double off_m = PositionDistance(r.world_from_cam, run.Truth(i));
     if (i > 55 && r.status == TrackStatus::kDegraded && off_m > 0.5 && r.reason.find("unverified") != std::string::npos) {
       ++far_unverified;
