@@ -387,6 +387,7 @@ void FromLocalizerState(const LocalizerState& s, internal::LocalizerState* out) 
     e->set_gradient_angle(m.segment.gradient_angle);
     e->set_gradient_magnitude(m.segment.gradient_magnitude);
     e->set_residual_px(m.residual_px);
+    e->set_polarity_doubtful(m.polarity_doubtful);
   }
   if (s.last_odom_from_robot) FromRigid3(*s.last_odom_from_robot, out->mutable_last_odom_from_robot());
   FromRigid3(s.last_motion, out->mutable_last_motion());
@@ -456,6 +457,7 @@ bool ToLocalizerState(const internal::LocalizerState& s, LocalizerState* out, st
     m.segment.gradient_angle = e.gradient_angle();
     m.segment.gradient_magnitude = e.gradient_magnitude();
     m.residual_px = e.residual_px();
+    m.polarity_doubtful = e.polarity_doubtful();
     state.matched.push_back(m);
   }
   if (s.has_last_odom_from_robot()) {

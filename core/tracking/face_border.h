@@ -36,6 +36,13 @@ struct FaceBorderOptions {
   // (12-17), before the twin and separation checks, it added wrong-OK
   // frames on new seeds, which those checks now stop.
   bool refuse_bands = true;
+  // The band test spares an edge matched at the previous step (its gradient
+  // test holds that match's polarity) only when a frame that passed its
+  // checks stands behind the match (MatchedEdge::polarity_doubtful). true:
+  // every such edge, as before 2026-12-23, when a stripe's side matched while
+  // the pose was in doubt was held frame after frame (airlock-610 with paint
+  // at 75 %: 53 of 80 frames right; now 75).
+  bool spare_doubtful_matches = false;
   // A band's two sides part the same surfaces (a stripe on a face): their
   // gradient magnitudes agree within this ratio. A border with a print line of
   // another contrast inside it is no band.

@@ -328,7 +328,7 @@ RelocalizeResult Localizer::Relocalize(const cv::Mat& image) const {
   }
   const Clock::time_point t0 = Clock::now();
   DetectionScratch scratch;  // a const call: not Step's buffers
-  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray, &scratch), {}};
+  FrameEvidence evidence{model_.get(), &camera_, DetectSegments(gray, &scratch), {}, {}};
   r = GetRelocalizer()->Run(evidence);
   r.time_ms = MsSince(t0);
   return r;
@@ -661,7 +661,7 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     if (banded) result.detection_coverage = bands.coverage;
   }
   FrameEvidence evidence{model_.get(), &camera_,
-                         DetectSegments(gray, &detection_scratch_, banded ? &detection_mask_ : nullptr), {}};
+                         DetectSegments(gray, &detection_scratch_, banded ? &detection_mask_ : nullptr), {}, {}};
   auto detect_everywhere = [&]() {
     const Clock::time_point t = Clock::now();
     evidence.segments = DetectSegments(gray, &detection_scratch_);
@@ -688,7 +688,10 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     }
     return lost(why);
   }
-  for (const MatchedEdge& m : state_.matched) evidence.previous[m.edge_id] = m.segment;
+  for (const MatchedEdge& m : state_.matched) {
+    evidence.previous[m.edge_id] = m.segment;
+    if (m.polarity_doubtful && !cfg.face_border.spare_doubtful_matches) evidence.previous_doubtful.insert(m.edge_id);
+  }
 
   // Fills the result from an outcome (pose, matches, covariance).
   auto fill_from = [&](const M4Outcome& e) {
@@ -1481,6 +1484,13 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     filter_ = fused;
     state_.last_motion = init ? Rigid3() : previous.Inverse() * estimate;
     state_.world_from_cam = estimate;
+    // A match stands on a frame that passed its checks, or on the polarity
+    // of one that did, which the gradient test held it to.
+    for (MatchedEdge& m : result.matched) {
+      const bool held = m4.match.check_gradient && evidence.previous.count(m.edge_id) &&
+                        !evidence.previous_doubtful.count(m.edge_id);
+      m.polarity_doubtful = !passes && !held;
+    }
     state_.matched = result.matched;
     state_.prediction_error_px = init ? IntegrityFigures::kNaN : PredictionError(predicted, estimate, result.matched);
     state_.previous_fused = true;

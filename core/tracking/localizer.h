@@ -42,6 +42,10 @@ struct MatchedEdge {
   int point_i = -1, point_j = -1;  // the model edge's .cao point indices
   Segment segment;                 // endpoints in ideal pixels, gradient at the middle
   double residual_px = 0;          // mean endpoint distance at the final pose
+  // Matched on a frame that did not pass its checks, and not held since to
+  // the polarity of a match made on one that did: M4's band test does not
+  // spare it at the next step (m4_matching.h).
+  bool polarity_doubtful = false;
 };
 
 struct StageTimes {

@@ -13,7 +13,7 @@ namespace ulysse {
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& o,
-                             const std::vector<int>& band_partner) {
+                             const std::vector<int>& band_partner, const std::set<int>& doubtful_previous) {
   // Every passing (edge piece, segment) pair; each piece's pairs are contiguous.
   std::vector<M4Match> all;
   std::vector<std::pair<size_t, size_t>> range_of_piece(visible.size(), {0, 0});
@@ -70,10 +70,14 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
   // another edge explains the band's other side. Where the edge was matched at
   // the previous step the gradient test has already held the candidate to
   // that segment's polarity: of a border and a stripe's near side (whose far
-  // side went undetected) the border passes it and the stripe does not.
+  // side went undetected) the border passes it and the stripe does not. Not
+  // when that match is doubtful: a stripe's side matched while the pose was
+  // in doubt would be held to its own polarity, frame after frame
+  // (airlock-610 with paint: 4 matches, two of them stripes, 7 cm and 1.4
+  // deg off for 14 frames).
   auto in_band = [&](const VisibleEdge& edge, int segment) {
     if (!bands || band_partner[segment] < 0) return false;
-    if (o.check_gradient && previous.count(edge.edge_id)) return false;
+    if (o.check_gradient && previous.count(edge.edge_id) && !doubtful_previous.count(edge.edge_id)) return false;
     const int partner = band_partner[segment];
     const int other = best_edge[partner];
     return (other < 0 || other == edge.edge_id) && OnFaceSide(edge, segments[segment], segments[partner]);

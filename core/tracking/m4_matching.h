@@ -4,6 +4,7 @@
 // pose; and so on until the number of matched edges stops changing.
 #include <functional>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "core/estimators/line_pose.h"
@@ -39,11 +40,15 @@ struct M4Match {
 // parallel and close, the one inside the edge's face is refused
 // (face_border.h). So is a side of a thin band inside the face whose other
 // side no other edge explains better (`band_partner`: FindBandPartners of
-// `segments`, empty unless face_border.refuse_bands). Sorted by edge id.
+// `segments`, empty unless face_border.refuse_bands), unless the edge was
+// matched at the previous step and is not in `doubtful_previous` (its
+// gradient test holds the polarity of a match a trusted frame made). Sorted
+// by edge id.
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& options,
-                             const std::vector<int>& band_partner = {});
+                             const std::vector<int>& band_partner = {},
+                             const std::set<int>& doubtful_previous = {});
 
 // The re-match loop, with matching and solving passed in so that the stopping
 // rule is testable on its own.

@@ -60,7 +60,7 @@ M4Outcome RefineM4(const FrameEvidence& ev, const Rigid3& world_from_cam_start, 
     M4MatchOptions m = o.match;
     m.max_distance_px = threshold;
     visible = VisibleEdges(model, camera, cam_from_world, o.visibility);
-    return MatchM4(visible, ev.segments, ev.previous, m, band_partner);
+    return MatchM4(visible, ev.segments, ev.previous, m, band_partner, ev.previous_doubtful);
   };
   auto solve = [&](const std::vector<M4Match>& matches, const Rigid3& start, bool final_round) {
     std::vector<LineMatch> lines;

@@ -486,7 +486,7 @@ std::vector<PoseHypothesis> Relocalizer::FreeCandidates(const FrameEvidence& ev,
 }
 
 RelocalizeResult Relocalizer::Run(std::vector<Segment> segments) const {
-  return Run(FrameEvidence{model_.get(), &camera_, std::move(segments), {}});
+  return Run(FrameEvidence{model_.get(), &camera_, std::move(segments), {}, {}});
 }
 
 RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
@@ -508,7 +508,7 @@ RelocalizeResult Relocalizer::Run(const FrameEvidence& evidence) const {
     return result;
   }
   // Refine the best by M4 (planar M2 keeps the known height and tilt).
-  FrameEvidence ev{evidence.model, evidence.camera, evidence.segments, {}};
+  FrameEvidence ev{evidence.model, evidence.camera, evidence.segments, {}, {}};
   M4RefineOptions m4 = MakeM4RefineOptions(config_, false, planar, motion_.up);
   m4.match.check_gradient = false;
   std::vector<std::pair<PoseHypothesis, M4Outcome>> refined;

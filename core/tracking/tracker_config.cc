@@ -224,6 +224,7 @@ const std::vector<Field>& Fields() {
     f.push_back(Dbl("face_border.max_angle_deg", ULYSSE_REF(double, face_border.max_angle_deg), 0, true));
     f.push_back(Dbl("face_border.min_overlap_fraction", ULYSSE_REF(double, face_border.min_overlap_fraction), 0, false));
     f.push_back(Bool("face_border.refuse_bands", ULYSSE_REF(bool, face_border.refuse_bands)));
+    f.push_back(Bool("face_border.spare_doubtful_matches", ULYSSE_REF(bool, face_border.spare_doubtful_matches)));
     f.push_back(Dbl("face_border.max_band_contrast_ratio", ULYSSE_REF(double, face_border.max_band_contrast_ratio), 1, false));
     // integrity
     f.push_back(Bool("integrity.enabled", ULYSSE_REF(bool, integrity.enabled)));

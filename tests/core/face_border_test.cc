@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "core/features/detector_util.h"
@@ -208,6 +209,31 @@ TEST(FaceBorder, AnEdgeMatchedBeforeKeepsItsBorderBesideAStripesLoneSide) {
   const std::vector<M4Match> m = MatchM4({edge}, s, previous, o, partner);
   ASSERT_EQ(m.size(), 1u);
   EXPECT_EQ(m[0].segment_index, 0);
+}
+
+TEST(FaceBorder, AStripesSideMatchedOnADoubtfulFrameIsNotHeldToIt) {
+  // The border is not seen; a stripe inside its face is, both sides. The
+  // edge's match at the previous step was the stripe's near side: the
+  // gradient test alone would hold the edge to it (the same polarity) frame
+  // after frame. A match no trusted frame stands behind is not spared the
+  // band test, and the edge is left unmatched.
+  const VisibleEdge edge = EdgeWithFaceBelow();
+  const std::vector<Segment> s = {Seg({110, 203}, {290, 203}, kUp), Seg({110, 205}, {290, 205}, kDown)};
+  M4MatchOptions o = M4WithBands();
+  const std::vector<int> partner = FindBandPartners(s, o.face_border);
+  ASSERT_EQ(partner, std::vector<int>({1, 0}));
+  const std::map<int, Segment> previous = {{edge.edge_id, s[0]}};
+  const std::vector<M4Match> held = MatchM4({edge}, s, previous, o, partner);
+  ASSERT_EQ(held.size(), 1u) << "a trusted match's polarity spares the line";
+  EXPECT_EQ(held[0].segment_index, 0);
+  EXPECT_TRUE(MatchM4({edge}, s, previous, o, partner, {edge.edge_id}).empty());
+  // The border seen again, it is matched whatever the history.
+  const std::vector<Segment> seen = {s[0], s[1], Seg({100, 200}, {300, 200}, kDown)};
+  const std::map<int, Segment> border_before = {{edge.edge_id, seen[2]}};
+  const std::vector<M4Match> border =
+      MatchM4({edge}, seen, border_before, o, FindBandPartners(seen, o.face_border), {edge.edge_id});
+  ASSERT_EQ(border.size(), 1u);
+  EXPECT_EQ(border[0].segment_index, 2);
 }
 
 TEST(FaceBorder, ABandWhoseOtherSideIsAnotherEdgesIsAThinFace) {

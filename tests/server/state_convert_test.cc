@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/features/detector_util.h"
 #include "server/convert.h"
 
 namespace ulysse::server {
@@ -35,6 +36,13 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   state.coasted_frames = 4;
   state.weakly_refused = true;
   state.separation_doubt = true;
+  MatchedEdge trusted;
+  trusted.edge_id = 4;
+  trusted.segment = MakeSegment({10, 20}, {110, 20});
+  MatchedEdge doubtful = trusted;
+  doubtful.edge_id = 9;
+  doubtful.polarity_doubtful = true;
+  state.matched = {trusted, doubtful};
 
   internal::LocalizerState stored;
   FromLocalizerState(state, &stored);
@@ -49,6 +57,9 @@ TEST(StateConvert, CandidatesKeepTheirEvidenceAndLeads) {
   EXPECT_EQ(back.coasted_frames, 4);
   EXPECT_TRUE(back.weakly_refused) << "a stored session goes on with its stretch on the odometry alone";
   EXPECT_TRUE(back.separation_doubt) << "a stored session still needs its third passing frame";
+  ASSERT_EQ(back.matched.size(), 2u);
+  EXPECT_FALSE(back.matched[0].polarity_doubtful);
+  EXPECT_TRUE(back.matched[1].polarity_doubtful) << "a doubtful match is not spared by the band test after a restart";
   for (size_t i = 0; i < 2; ++i) {
     const PoseCandidate& in = state.candidates[i];
     const PoseCandidate& out = back.candidates[i];

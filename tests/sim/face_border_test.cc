@@ -12,6 +12,7 @@
 namespace ulysse {
 namespace {
 
+using testing::Describe;
 using testing::SimulatedRun;
 
 struct MatchCount {
@@ -192,6 +193,43 @@ TEST(FaceBorderOnSites, AStripeWideNearTheCameraIsNoBorderEither) {
       EXPECT_GE(wrong_ok, 1) << "the fixture no longer needs the wider limit";
     }
   }
+}
+
+// The generated airlock-610 (a fixture) with stripes, odometry at 75 %: from
+// frame 9 the view thins to 4-9 model edges, their borders as grey as the
+// wall and the stripes beside them seen. A stripe's side matched while the
+// pose was in doubt was held by the gradient test to its own polarity, frame
+// after frame: 4 matches, two of them stripes, the pose 7 cm and 1.4 deg off
+// from frame 21 to 34 (DEGRADED: the checks held), 21 of the first 40 frames
+// right. Such a match is no longer spared the band test
+// (face_border.spare_doubtful_matches), and 36 are.
+TEST(FaceBorderOnSites, AStripeMatchedWhileThePoseWasInDoubtIsNotHeld) {
+  sim::RunOptions options;
+  options.frames = 40;
+  options.seed = 1083;
+  options.odometry_scale = 0.75;
+  options.stripes.inset_m = 0.03;
+  const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-610", options);
+  ASSERT_GT(run.summary().stripes, 100);
+  auto right_frames = [&](const TrackerConfig& config) {
+    int right = 0;
+    run.Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      const bool is_right = r.status != TrackStatus::kLost && run.Right(r.world_from_cam, i);
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(is_right) << "a wrong pose reported OK";
+      }
+      right += is_right ? 1 : 0;
+    });
+    return right;
+  };
+  const int now = right_frames(TrackerConfig{});
+  TrackerConfig before;
+  before.face_border.spare_doubtful_matches = true;
+  const int held = right_frames(before);
+  SCOPED_TRACE("right frames of 40: " + std::to_string(now) + ", sparing doubtful matches " + std::to_string(held));
+  EXPECT_GE(now, 34) << "right frames of 40";
+  EXPECT_LE(held, 25) << "the fixture no longer shows the case";
 }
 
 }  // namespace

@@ -18,11 +18,8 @@
 namespace ulysse {
 namespace {
 
+using testing::Describe;
 using testing::SimulatedRun;
-
-std::string Describe(const StepResult& r, size_t i) {
-  return "frame " + std::to_string(i + 1) + " " + ToString(r.status) + " path " + r.path + ": " + r.reason;
-}
 
 // Odometry that claims a motion the images contradict: the frame is not OK,
 // the reason says so, and the track goes on once the odometry agrees again.
@@ -351,7 +348,10 @@ TEST(IntegrityGate, ATurnInFrontOfAPlainEndWallIsDeadReckoned) {
 // parallel line beside could stand for (moved 3-6 cm without them), the
 // frames after pass (the shift 1.4-1.6 cm), and with two passing frames
 // enough, frame 19 was OK 4.9 cm off. After a pose that rested on its
-// doubtful matches OK needs a third passing frame.
+// doubtful matches OK needs a third passing frame. Judged with the band test
+// sparing doubtful matches (as before 2026-12-23): not sparing them keeps
+// this run off the paint on its own (worst OK 0.9 cm with two passing frames
+// enough), and the third frame must hold where it does not.
 TEST(IntegrityGate, AfterAPoseThatRestedOnItsDoubtfulMatchesOkNeedsAThirdPassingFrame) {
   sim::RunOptions options;
   options.frames = 24;
@@ -363,6 +363,7 @@ TEST(IntegrityGate, AfterAPoseThatRestedOnItsDoubtfulMatchesOkNeedsAThirdPassing
     SCOPED_TRACE(now ? "default" : "two passing frames enough (as before)");
     TrackerConfig config;
     config.integrity.confirm_after_separation = now;
+    config.face_border.spare_doubtful_matches = true;
     double worst_ok_m = 0;
     int third_pass_waits = 0, ok = 0;
     run.Track(config, [&](size_t i, const StepResult& r) {

@@ -21,6 +21,11 @@
 
 namespace ulysse::testing {
 
+// One line of a step for a failed expectation: frame (1-based), status, path, reason.
+inline std::string Describe(const StepResult& r, size_t i) {
+  return "frame " + std::to_string(i + 1) + " " + ToString(r.status) + " path " + r.path + ": " + r.reason;
+}
+
 class SimulatedRun {
  public:
   // `site`: a built-in site name (data/sites/<site>), or a site directory's
