@@ -1140,6 +1140,18 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
       BasicVerdict m3_verdict;
       if (m3.peak) {
         from_m3 = run_m4(*m3.peak, m4);
+        // Refined again with the odometry's prior, as the prediction's pose
+        // is, where the image agrees with the prediction: a direction the few
+        // matches leave free then follows the odometry (a triplet on a
+        // stripe's side pulled sparse painted halls 7-20 cm off). Not where
+        // it disagrees, nor while the track is lost or its pose under test:
+        // the prior would pull a pose found after a carry back towards the
+        // belief (hall-585 carried into a poor view: never right again).
+        if (icfg.m3_odometry_prior && m4_prior.m2.prior && state_.consecutive_lost == 0 && !under_test &&
+            from_m3.valid && consistent(innovation(from_m3))) {
+          M4Outcome with_prior = run_m4(*m3.peak, m4_prior);
+          if (with_prior.valid) from_m3 = std::move(with_prior);
+        }
         m3_verdict = judge(from_m3);
       } else {
         m3_verdict.reason = "M3: no consistent M1 solution (" + std::to_string(m3.candidates) + " candidates, " +

@@ -159,6 +159,11 @@ struct IntegrityOptions {
   // the image leaves free follows the odometry (LinePoseOptions::prior).
   bool odometry_prior = true;
   double prior_pixel_sigma = 1.0;
+  // M3's pose is refined again with that prior where the image agrees with
+  // the prediction (false: M3's pose without it, as before 2026-12-23; over
+  // 13 seed sets of g successful frames 98.73 -> 99.12 %, runs under 97 %
+  // 81 -> 52, wrong-OK 0 with both).
+  bool m3_odometry_prior = true;
   // Uncertainty of a given first pose (Reset): position m, rotation deg.
   double reset_position_sigma_m = 0.05;
   double reset_rotation_sigma_deg = 2.0;

@@ -12,7 +12,6 @@
 namespace ulysse {
 namespace {
 
-using testing::Describe;
 using testing::SimulatedRun;
 
 struct MatchCount {
@@ -211,22 +210,10 @@ TEST(FaceBorderOnSites, AStripeMatchedWhileThePoseWasInDoubtIsNotHeld) {
   options.stripes.inset_m = 0.03;
   const SimulatedRun run(std::string(ULYSSE_SOURCE_DIR) + "/tests/data/sites/airlock-610", options);
   ASSERT_GT(run.summary().stripes, 100);
-  auto right_frames = [&](const TrackerConfig& config) {
-    int right = 0;
-    run.Track(config, [&](size_t i, const StepResult& r) {
-      SCOPED_TRACE(Describe(r, i));
-      const bool is_right = r.status != TrackStatus::kLost && run.Right(r.world_from_cam, i);
-      if (r.status == TrackStatus::kOk) {
-        EXPECT_TRUE(is_right) << "a wrong pose reported OK";
-      }
-      right += is_right ? 1 : 0;
-    });
-    return right;
-  };
-  const int now = right_frames(TrackerConfig{});
+  const int now = run.RightFrames(TrackerConfig{});
   TrackerConfig before;
   before.face_border.spare_doubtful_matches = true;
-  const int held = right_frames(before);
+  const int held = run.RightFrames(before);
   SCOPED_TRACE("right frames of 40: " + std::to_string(now) + ", sparing doubtful matches " + std::to_string(held));
   EXPECT_GE(now, 34) << "right frames of 40";
   EXPECT_LE(held, 25) << "the fixture no longer shows the case";

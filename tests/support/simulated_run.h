@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/io/sequence.h"
@@ -89,6 +90,25 @@ class SimulatedRun {
     const size_t n = frames == 0 ? size() : std::min(frames, size());
     for (size_t i = 0; i < n; ++i) visit(i, localizer->Step(Image(i), OdometryOf(i), sequence_.frames[i].timestamp));
     return localizer;
+  }
+  // Tracks as Track does and counts the frames right and not LOST; an OK
+  // frame that is not right fails the calling test. visit as Track's.
+  template <typename Visit>
+  int RightFrames(const TrackerConfig& config, Visit visit) const {
+    int right = 0;
+    Track(config, [&](size_t i, const StepResult& r) {
+      SCOPED_TRACE(Describe(r, i));
+      const bool is_right = r.status != TrackStatus::kLost && Right(r.world_from_cam, i);
+      if (r.status == TrackStatus::kOk) {
+        EXPECT_TRUE(is_right) << "a wrong pose reported OK";
+      }
+      right += is_right ? 1 : 0;
+      visit(i, r);
+    });
+    return right;
+  }
+  int RightFrames(const TrackerConfig& config) const {
+    return RightFrames(config, [](size_t, const StepResult&) {});
   }
   // Within 5 cm and 1 degree of the truth of frame i.
   bool Right(const Rigid3& world_from_cam, size_t i) const {
