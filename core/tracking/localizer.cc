@@ -14,6 +14,7 @@
 #include "core/features/frame_segments.h"
 #include "core/tracking/detection_bands.h"
 #include "core/tracking/m3_search.h"
+#include "core/tracking/m4_matching.h"
 #include "core/tracking/m4_refine.h"
 #include "core/tracking/motion_params.h"
 #include "core/tracking/solution_separation.h"
@@ -1499,8 +1500,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // A match stands on a frame that passed its checks, or on the polarity
     // of one that did, which the gradient test held it to.
     for (MatchedEdge& m : result.matched) {
-      const bool held = m4.match.check_gradient && evidence.previous.count(m.edge_id) &&
-                        !evidence.previous_doubtful.count(m.edge_id);
+      const bool held =
+          HoldsTrustedPolarity(m.edge_id, evidence.previous, evidence.previous_doubtful, m4.match.check_gradient);
       m.polarity_doubtful = !passes && !held;
     }
     state_.matched = result.matched;

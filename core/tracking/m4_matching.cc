@@ -77,7 +77,7 @@ std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
   // deg off for 14 frames).
   auto in_band = [&](const VisibleEdge& edge, int segment) {
     if (!bands || band_partner[segment] < 0) return false;
-    if (o.check_gradient && previous.count(edge.edge_id) && !doubtful_previous.count(edge.edge_id)) return false;
+    if (HoldsTrustedPolarity(edge.edge_id, previous, doubtful_previous, o.check_gradient)) return false;
     const int partner = band_partner[segment];
     const int other = best_edge[partner];
     return (other < 0 || other == edge.edge_id) && OnFaceSide(edge, segments[segment], segments[partner]);

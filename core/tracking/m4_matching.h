@@ -44,6 +44,15 @@ struct M4Match {
 // matched at the previous step and is not in `doubtful_previous` (its
 // gradient test holds the polarity of a match a trusted frame made). Sorted
 // by edge id.
+// Whether the gradient test holds `edge_id` to the polarity of a match that a
+// frame which passed its checks stands behind: matched at the previous step
+// and not in `doubtful_previous`. Such an edge is spared the band test, and
+// its new match is no more doubtful than the one it was held to.
+inline bool HoldsTrustedPolarity(int edge_id, const std::map<int, Segment>& previous,
+                                 const std::set<int>& doubtful_previous, bool check_gradient) {
+  return check_gradient && previous.count(edge_id) > 0 && doubtful_previous.count(edge_id) == 0;
+}
+
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& options,
