@@ -1,5 +1,6 @@
 #include "ulysse/client.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -256,18 +257,26 @@ bool RobotStream::Next(v1::Localization* result, std::chrono::milliseconds timeo
 
 bool RobotStream::WaitAnswered(std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  return cv_.wait_for(lock, timeout, [&] { return unanswered_.empty() || failed_; }) && unanswered_.empty();
+  // Closing abandons the unanswered frames: no answer is coming.
+  cv_.wait_for(lock, timeout, [&] { return unanswered_.empty() || failed_ || closing_; });
+  return unanswered_.empty();
 }
 
 void RobotStream::Close() {
   {
     std::lock_guard lock(mutex_);
-    if (closing_ && !thread_.joinable()) return;
     closing_ = true;
+    // Run sets context_ under this lock and only while !closing_, so either
+    // the current call is cancelled here (TryCancel before the call starts
+    // still cancels it) or Run sees closing_ before its next blocking call.
     if (context_) context_->TryCancel();
   }
   cv_.notify_all();
   writer_cv_.notify_all();
+  // Not under mutex_ (Run needs it to finish); join_mutex_ because two
+  // threads closing at once (an explicit Close and the destructor) must not
+  // both join: the second waits until the first has.
+  std::lock_guard join_lock(join_mutex_);
   if (thread_.joinable()) thread_.join();
 }
 
@@ -285,13 +294,37 @@ void RobotStream::Run() {
   auto backoff = options_.reconnect_initial;
   auto last_success = std::chrono::steady_clock::now();
   bool first = true;
+  // WaitForConnected cannot be interrupted: wait in short slices, checking
+  // closing_ between them, so that Close is not held up by a long backoff
+  // (reconnect_max, up to give_up, is the user's to choose).
+  const auto wait_connected = [&](std::chrono::milliseconds timeout) {
+    constexpr std::chrono::milliseconds kSlice{50};
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      {
+        std::lock_guard lock(mutex_);
+        if (closing_) return false;
+      }
+      // At least one try, even with a zero backoff: it is what starts connecting.
+      const auto left = std::max(std::chrono::steady_clock::duration::zero(),
+                                 deadline - std::chrono::steady_clock::now());
+      const auto slice = std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::min<std::chrono::steady_clock::duration>(left, kSlice));
+      if (channel_->WaitForConnected(std::chrono::system_clock::now() + slice)) return true;
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+    }
+  };
   for (;;) {
     {
       std::lock_guard lock(mutex_);
       if (closing_) return;
     }
     // Wait for the server (it may be restarting), a backoff step at a time.
-    if (!channel_->WaitForConnected(std::chrono::system_clock::now() + backoff)) {
+    if (!wait_connected(backoff)) {
+      {
+        std::lock_guard lock(mutex_);
+        if (closing_) return;
+      }
       if (std::chrono::steady_clock::now() - last_success > options_.give_up) {
         std::lock_guard lock(mutex_);
         failed_ = true;
@@ -421,10 +454,11 @@ void RobotStream::Run() {
       std::lock_guard lock(mutex_);
       closing = closing_;
     }
-    if (closing) {
-      rw->WritesDone();
-      context.TryCancel();
-    } else if (write_failed) {
+    if (closing || write_failed) {
+      // Cancel (Close did already; again is harmless), no WritesDone: the
+      // unanswered frames are abandoned, and a half-close is a blocking call
+      // that a peer which stopped reading could hold (flow control).
+      // Cancelling ends the reader's Read and makes Finish return.
       context.TryCancel();
     }
     reader.join();

@@ -6,6 +6,7 @@
 // shared store, to check what the robots were told against what was committed.
 #include <google/protobuf/util/message_differencer.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <optional>
@@ -77,20 +78,29 @@ class Robot {
         std::this_thread::sleep_until(next);
         next += period;
         const size_t index = PingPongIndex(k, seq_.frames.size());
-        if (!stream_->Send(cli::FrameFromSequence(seq_, index, k, session_, images_[index]))) return;
+        if (!stream_->Send(cli::FrameFromSequence(seq_, index, k, session_, images_[index]))) break;
         sent_ = k + 1;
       }
+      sender_done_ = true;
     });
   }
-  // Stops sending and waits (bounded) for the answers of what was sent.
-  void Stop() {
+  // Stops sending and waits, at most `wait` in all, for the answers of what
+  // was sent; then closes the stream. Returns within about `wait` whatever
+  // the stream's state.
+  void Stop(std::chrono::milliseconds wait = std::chrono::seconds(30)) {
     if (!stream_) return;
     stop_ = true;
+    const auto deadline = Clock::now() + wait;
+    // Not a join: the sender may be blocked in Send (max_in_flight frames
+    // unanswered) on a stream that gets no answers, until Close. Joining it
+    // before closing hung a test for good (HaFailover.KillNine, in ~Robot).
+    while (!sender_done_ && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    stream_->WaitAnswered(std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::max(Clock::duration::zero(), deadline - Clock::now())));
+    stream_->Close();  // from here Send returns false: the sender ends
     if (sender_.joinable()) sender_.join();
-    stream_->WaitAnswered(std::chrono::seconds(30));
     stats_ = stream_->stats();
     status_ = stream_->status();
-    stream_->Close();
     stream_.reset();
   }
 
@@ -128,6 +138,7 @@ class Robot {
   std::unique_ptr<RobotStream> stream_;
   std::thread sender_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> sender_done_{false};  // the sender's loop ended (Stop waits for it, bounded)
   std::atomic<int64_t> sent_{0};
   mutable std::mutex mutex_;
   std::vector<Answer> answers_;

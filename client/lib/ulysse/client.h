@@ -157,6 +157,7 @@ class RobotStream {
   grpc::Status status_;
   RobotStreamStats stats_;
   grpc::ClientContext* context_ = nullptr;  // of the current connection
+  std::mutex join_mutex_;  // one Close joins thread_; a concurrent one waits for it
   std::thread thread_;
 };
 
