@@ -603,13 +603,17 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   // `seen`: the model edges the prediction puts in view, and those matched.
   // `blank`: the image has no segment at all, so nothing could be matched:
   // it neither confirms nor contradicts the belief (a wall at arm's length).
+  // ...and nothing since puts it in doubt (a loss, candidates, a pose under
+  // test or being confirmed).
+  auto belief_held = [&]() {
+    return state_.consecutive_lost == 0 && state_.candidates.empty() && state_.unverified_remaining == 0 &&
+           state_.confirm_remaining == 0 && belief_stood();
+  };
   auto coast = [&](const std::pair<int, int>& seen, const std::string& why, bool blank = false) {
     const CoastOptions& co = cfg.coast;
-    const bool belief_held = state_.consecutive_lost == 0 && state_.candidates.empty() &&
-                             state_.unverified_remaining == 0 && state_.confirm_remaining == 0 && belief_stood();
     const bool view_agrees =
         seen.first < co.max_visible_edges && (blank || seen.second >= co.min_matched_fraction * seen.first);
-    if (init || !from_odometry || !belief_held || !view_agrees || state_.coasted_frames >= co.max_frames ||
+    if (init || !from_odometry || !belief_held() || !view_agrees || state_.coasted_frames >= co.max_frames ||
         filter_.PositionSigma() > co.max_position_sigma_m) {
       return false;
     }
@@ -1530,6 +1534,22 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
     // alone (CoastOptions). An image that contradicts the belief (inconsistent
     // with the odometry, or a rival as good) ends the stretch.
     const bool belief_stands = is_consistent && !ambiguous && from_odometry && !init && belief_stood();
+    // Such a fit tells less than its own covariance says (corridor-600's far
+    // end: 4 matches at 2-3 px put the image's pose 5-13 cm off while the
+    // odometry held): the pose reported weighs it against the belief.
+    if (icfg.enabled && icfg.report_weighed_weak_fit && weak && belief_stands && belief_held()) {
+      const Rigid3 mean = filter_.WeighedMean(estimate, image_cov);
+      result.world_from_cam = mean;
+      result.attitude = AttitudeFromCamFromWorld(mean.Inverse());
+      // Not the mean's own covariance: the belief may have drifted too, and
+      // nothing says which of the two is off, so the image's widened to both
+      // (with the mean's, 8 of g's 348 such frames lay beyond 3 sigma; with
+      // this, none of the 149 of the five seed sets those 8 were in).
+      result.covariance = WidenedTowards(image_cov, mean, {estimate, predicted});
+      fig.position_sigma_m = filter_.PositionSigma(result.covariance);
+      fig.rotation_sigma_deg = filter_.RotationSigmaDeg(result.covariance);
+      AddReason(&result.reason, "the pose reported is the fit weighed against the odometry's belief");
+    }
     state_.weakly_refused = belief_stands;
     if (!belief_stands) state_.coasted_frames = 0;
     state_.last_motion = Rigid3();

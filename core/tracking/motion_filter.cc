@@ -251,6 +251,26 @@ void MotionFilter::Fuse(const Rigid3& world_from_cam, const Matrix6& estimate_co
   state_.distance_since_fused_m = 0;
 }
 
+Rigid3 MotionFilter::WeighedMean(const Rigid3& world_from_cam, const Matrix6& estimate_covariance,
+                                 Matrix6* covariance) const {
+  const Eigen::MatrixXd B = Basis();
+  const Eigen::MatrixXd P = B.transpose() * state_.covariance * B;
+  const Eigen::MatrixXd E = B.transpose() * estimate_covariance * B;
+  const Eigen::LDLT<Eigen::MatrixXd> sum(P + E);
+  if (!state_.valid || sum.info() != Eigen::Success || !sum.isPositive()) {
+    if (covariance) *covariance = estimate_covariance;
+    return world_from_cam;
+  }
+  // Gain P (P + E)^-1 on the offset from the belief to the estimate.
+  const Eigen::VectorXd offset = B.transpose() * WorldPerturbation(state_.world_from_cam, world_from_cam);
+  const Eigen::MatrixXd gain = sum.solve(P).transpose();
+  const Vector6 step = B * (gain * offset);
+  if (covariance) *covariance = B * (P - gain * P) * B.transpose();
+  const Vector3 rotation = step.tail<3>();
+  const Matrix3 R = rotation.norm() > 1e-12 ? AxisAngle(rotation.normalized(), rotation.norm()) : Matrix3::Identity();
+  return Rigid3(R * state_.world_from_cam.RotationMatrix(), state_.world_from_cam.translation + step.head<3>());
+}
+
 Matrix6 MotionFilter::ActiveCovariance() const {
   const Eigen::MatrixXd B = Basis();
   return B * (B.transpose() * state_.covariance * B) * B.transpose();

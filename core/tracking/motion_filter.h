@@ -137,6 +137,11 @@ class MotionFilter {
   // Standard deviations of the belief: position (largest axis, m), rotation (deg).
   double PositionSigma() const;
   double RotationSigmaDeg() const;
+  // The belief and an estimate weighed by their information, over the
+  // filter's dimensions (the belief keeps the others); neither becomes the
+  // belief. *covariance (if given): the mean's.
+  Rigid3 WeighedMean(const Rigid3& world_from_cam, const Matrix6& estimate_covariance,
+                     Matrix6* covariance = nullptr) const;
   // The same of any covariance, over the filter's dimensions.
   double PositionSigma(const Matrix6& covariance) const;
   double RotationSigmaDeg(const Matrix6& covariance) const;

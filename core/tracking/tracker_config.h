@@ -164,6 +164,12 @@ struct IntegrityOptions {
   // 13 seed sets of g successful frames 98.73 -> 99.12 %, runs under 97 %
   // 81 -> 52, wrong-OK 0 with both).
   bool m3_odometry_prior = true;
+  // A frame refused only as too weak a fit (high error, few of the visible
+  // edges) that agrees with a standing belief reports the belief (the
+  // odometry's prediction) and the fit weighed by their information, its
+  // covariance widened to cover both; false: the fit's pose, as before
+  // 2026-12-24. The track goes on from the belief either way.
+  bool report_weighed_weak_fit = true;
   // Uncertainty of a given first pose (Reset): position m, rotation deg.
   double reset_position_sigma_m = 0.05;
   double reset_rotation_sigma_deg = 2.0;

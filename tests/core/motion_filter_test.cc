@@ -84,5 +84,31 @@ TEST(MotionFilter, TheOdometryMotionAtGivenScalesScalesTranslationAndTurn) {
   EXPECT_TRUE(m.raw_prev_cam_from_cam.translation.isApprox(odometry.translation, 1e-12));
 }
 
+// The belief and an estimate weighed by their information: alike, the mean
+// is half way and its variance half; a belief a hundred times as certain
+// keeps the mean within a hundredth of the way; the filter's dimensions
+// only (the belief's height stays); neither becomes the belief.
+TEST(MotionFilter, TheWeighedMeanOfBeliefAndEstimateLiesBetweenThemByTheirInformation) {
+  MotionFilter filter = PlanarFilter();
+  const Rigid3 belief(AxisAngle(Vector3::UnitY(), Deg2Rad(30)), Vector3(1, 1.2, 2));
+  filter.Reset(belief, Diagonal(0.02, 0.4));
+  const Rigid3 estimate(AxisAngle(Vector3::UnitY(), Deg2Rad(32)), Vector3(1.1, 1.25, 1.96));
+
+  Matrix6 cov;
+  const Rigid3 half = filter.WeighedMean(estimate, Diagonal(0.02, 0.4), &cov);
+  EXPECT_TRUE(half.translation.isApprox(Vector3(1.05, 1.2, 1.98), 1e-9)) << half.translation.transpose();
+  EXPECT_NEAR(RotationDistanceDeg(half, belief), 1.0, 1e-6);
+  EXPECT_NEAR(RotationDistanceDeg(half, estimate), 1.0, 1e-6);
+  EXPECT_NEAR(filter.PositionSigma(cov), filter.PositionSigma(Diagonal(0.02, 0.4)) / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(filter.RotationSigmaDeg(cov), 0.4 / std::sqrt(2.0), 1e-9);
+  EXPECT_TRUE(filter.state().world_from_cam.translation.isApprox(belief.translation, 1e-12));
+
+  // Variances 100 times smaller: the gain is 1/101.
+  const Rigid3 near_belief = filter.WeighedMean(estimate, Diagonal(0.2, 4.0), &cov);
+  EXPECT_NEAR(PositionDistance(near_belief, belief), std::hypot(0.1, 0.04) / 101, 1e-9);
+  EXPECT_NEAR(RotationDistanceDeg(near_belief, belief), 2.0 / 101, 1e-6);
+  EXPECT_LT(filter.PositionSigma(cov), filter.PositionSigma(filter.state().covariance));
+}
+
 }  // namespace
 }  // namespace ulysse

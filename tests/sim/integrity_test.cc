@@ -633,6 +633,57 @@ TEST(IntegrityGate, NoisyFitsOfThePredictedViewDoNotStartAGlobalSearch) {
   EXPECT_TRUE(searched);
 }
 
+// A fit refused only as too weak (here: an error bound no fit meets) that
+// agrees with a standing belief reports the belief and the fit weighed by
+// their information, not the fit alone; its sigma covers the fit; the track
+// goes on from the belief either way (integrity.report_weighed_weak_fit).
+TEST(IntegrityGate, AWeakFitThatAgreesWithTheBeliefReportsThemWeighed) {
+  sim::RunOptions options;
+  options.frames = 10;
+  options.seed = 13;
+  const SimulatedRun run("airlock", options);
+  auto localizer = run.MakeLocalizer();
+  localizer->Reset(run.sequence().initial_world_from_cam.value());
+  const size_t weak = 6;
+  for (size_t i = 0; i < weak; ++i) localizer->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp);
+  ASSERT_TRUE(localizer->state().previous_fused);
+
+  std::vector<StepResult> results;
+  std::vector<Rigid3> beliefs;
+  for (const bool weighed : {true, false}) {
+    TrackerConfig strict;
+    strict.status.max_error_ok_px = 0.01;
+    strict.integrity.report_weighed_weak_fit = weighed;
+    auto refusing = run.MakeLocalizer(strict);
+    refusing->Restore(localizer->state());
+    for (size_t i = weak; i < weak + 2; ++i) {
+      results.push_back(refusing->Step(run.Image(i), run.OdometryOf(i), run.sequence().frames[i].timestamp));
+      beliefs.push_back(refusing->state().filter.world_from_cam);
+      const StepResult& r = results.back();
+      SCOPED_TRACE(std::string(weighed ? "weighed, " : "the fit's pose, ") + Describe(r, i));
+      EXPECT_EQ(r.status, TrackStatus::kDegraded);
+      EXPECT_FALSE(r.integrity.fused);
+      EXPECT_NE(r.reason.find("mean error"), std::string::npos);
+      EXPECT_EQ(r.reason.find("the pose reported is the fit weighed against the odometry's belief") != std::string::npos, weighed);
+      EXPECT_TRUE(run.Right(r.world_from_cam, i));
+    }
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    SCOPED_TRACE("frame " + std::to_string(weak + k + 1));
+    const Rigid3& mean = results[k].world_from_cam;
+    const Rigid3& fit = results[k + 2].world_from_cam;
+    const Rigid3& belief = beliefs[k];
+    EXPECT_TRUE(belief.translation.isApprox(beliefs[k + 2].translation, 1e-12)) << "the track went on alike";
+    const double apart = PositionDistance(fit, belief);
+    ASSERT_GT(apart, 1e-4) << "the fit and the belief differ";
+    EXPECT_LT(PositionDistance(mean, belief), apart);
+    EXPECT_LT(PositionDistance(mean, fit), apart);
+    EXPECT_GT(PositionDistance(mean, fit), 1e-4) << "the belief weighs";
+    EXPECT_GE(results[k].integrity.position_sigma_m, PositionDistance(mean, fit));
+    EXPECT_EQ(results[k].matched.size(), results[k + 2].matched.size()) << "the fit's matches are reported";
+  }
+}
+
 // A robot carried elsewhere unseen: not OK on the first frame after, OK at
 // the right place again within 10 frames, no wrong OK on the way.
 TEST(Kidnap, NotOkAtOnceThenRightAgainWithinTenFrames) {
