@@ -1057,6 +1057,8 @@ StepResult Localizer::Step(const cv::Mat& image, const Odometry& odometry, doubl
   M4RefineOptions m4_prior = m4;
   if (icfg.enabled && icfg.odometry_prior && from_odometry) {
     m4_prior.m2.prior = PosePrior{predicted, filter_.ActiveCovariance(), icfg.prior_pixel_sigma};
+    m4_prior.prior_noise_max_matches = icfg.prior_noise_max_matches;
+    m4_prior.prior_max_pixel_sigma = icfg.prior_max_pixel_sigma;
   }
   auto judge = [&](const M4Outcome& e) {
     return JudgeBasic(e, cfg.status, !init, previous, motion_, bounds, widen);

@@ -68,7 +68,17 @@ M4Outcome RefineM4(const FrameEvidence& ev, const Rigid3& world_from_cam_start, 
     for (const auto& m : matches) lines.push_back(m.match);
     LinePoseOptions m2 = o.m2;
     m2.compute_covariance = final_round;
-    return EstimateLinePose(lines, camera, start, m2);
+    LinePoseSummary fit = EstimateLinePose(lines, camera, start, m2);
+    // A few lines fitted at 2-3 px pull the pose where the prior, weighed
+    // against 1 px, cannot hold it (corridor-600's far end, 4-6 matches: the
+    // pose 5-13 cm off while the odometry was exact).
+    if (final_round && m2.prior && static_cast<int>(lines.size()) < o.prior_noise_max_matches &&
+        fit.cam_from_world.IsFinite() && fit.mean_error_px > m2.prior->pixel_sigma) {
+      m2.prior->pixel_sigma = std::min(fit.mean_error_px, o.prior_max_pixel_sigma);
+      LinePoseSummary again = EstimateLinePose(lines, camera, start, m2);
+      if (again.cam_from_world.IsFinite()) fit = std::move(again);
+    }
+    return fit;
   };
   M4LoopResult r = RunM4Loop(world_from_cam_start.Inverse(), match, solve, o.loop);
   if (r.ok && o.reject_residual_px > 0 && r.summary.residuals_px.size() == r.matches.size() &&

@@ -26,6 +26,12 @@ struct M4RefineOptions {
   double reject_median_scale = 3.0;
   // Matches whose residual is at most this count in support_px.
   double support_residual_px = 3.0;
+  // With m2's prior: a final fit of fewer than prior_noise_max_matches
+  // matches whose mean error exceeds the prior's pixel_sigma is solved again
+  // with the prior weighed against that error (at most prior_max_pixel_sigma),
+  // as noisy as the fit shows itself; 0: never.
+  int prior_noise_max_matches = 0;
+  double prior_max_pixel_sigma = 3.0;
 };
 
 // The tracker config's M4 settings; `init`: the first frame (no gradient

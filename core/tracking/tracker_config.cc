@@ -248,6 +248,8 @@ const std::vector<Field>& Fields() {
     f.push_back(Bool("integrity.confirm_after_separation", ULYSSE_REF(bool, integrity.confirm_after_separation)));
     f.push_back(Bool("integrity.odometry_prior", ULYSSE_REF(bool, integrity.odometry_prior)));
     f.push_back(Dbl("integrity.prior_pixel_sigma", ULYSSE_REF(double, integrity.prior_pixel_sigma), 0, true));
+    f.push_back(Int("integrity.prior_noise_max_matches", ULYSSE_REF(int, integrity.prior_noise_max_matches), 0));
+    f.push_back(Dbl("integrity.prior_max_pixel_sigma", ULYSSE_REF(double, integrity.prior_max_pixel_sigma), 0, true));
     f.push_back(Bool("integrity.m3_odometry_prior", ULYSSE_REF(bool, integrity.m3_odometry_prior)));
     f.push_back(Bool("integrity.report_weighed_weak_fit", ULYSSE_REF(bool, integrity.report_weighed_weak_fit)));
     f.push_back(Dbl("integrity.reset_position_sigma_m", ULYSSE_REF(double, integrity.reset_position_sigma_m), 0, true));

@@ -159,6 +159,11 @@ struct IntegrityOptions {
   // the image leaves free follows the odometry (LinePoseOptions::prior).
   bool odometry_prior = true;
   double prior_pixel_sigma = 1.0;
+  // ...and against the fit's own mean error, up to prior_max_pixel_sigma,
+  // where fewer than prior_noise_max_matches lines fit worse than that
+  // (M4RefineOptions; 0: never, as before 2026-12-24).
+  int prior_noise_max_matches = 8;
+  double prior_max_pixel_sigma = 3.0;
   // M3's pose is refined again with that prior where the image agrees with
   // the prediction (false: M3's pose without it, as before 2026-12-23; over
   // 13 seed sets of g successful frames 98.73 -> 99.12 %, runs under 97 %
