@@ -33,17 +33,6 @@ struct M4Match {
   LineMatch match;  // world endpoints of the visible piece, segment endpoints (ideal px)
 };
 
-// Best segment per visible edge (one segment per edge and one edge per
-// segment, greedily by cost; a segment may serve several collinear pieces of
-// its own edge). `previous`: the segments matched per edge at the previous
-// step, for the gradient test. Of two candidates of an edge that run
-// parallel and close, the one inside the edge's face is refused
-// (face_border.h). So is a side of a thin band inside the face whose other
-// side no other edge explains better (`band_partner`: FindBandPartners of
-// `segments`, empty unless face_border.refuse_bands), unless the edge was
-// matched at the previous step and is not in `doubtful_previous` (its
-// gradient test holds the polarity of a match a trusted frame made). Sorted
-// by edge id.
 // Whether the gradient test holds `edge_id` to the polarity of a match that a
 // frame which passed its checks stands behind: matched at the previous step
 // and not in `doubtful_previous`. Such an edge is spared the band test, and
@@ -53,6 +42,15 @@ inline bool HoldsTrustedPolarity(int edge_id, const std::map<int, Segment>& prev
   return check_gradient && previous.count(edge_id) > 0 && doubtful_previous.count(edge_id) == 0;
 }
 
+// Best segment per visible edge (one segment per edge and one edge per
+// segment, greedily by cost; a segment may serve several collinear pieces of
+// its own edge). `previous`: the segments matched per edge at the previous
+// step, for the gradient test. Of two candidates of an edge that run
+// parallel and close, the one inside the edge's face is refused
+// (face_border.h). So is a side of a thin band inside the face whose other
+// side no other edge explains better (`band_partner`: FindBandPartners of
+// `segments`, empty unless face_border.refuse_bands), unless
+// HoldsTrustedPolarity spares the edge. Sorted by edge id.
 std::vector<M4Match> MatchM4(const std::vector<VisibleEdge>& visible,
                              const std::vector<Segment>& segments,
                              const std::map<int, Segment>& previous, const M4MatchOptions& options,

@@ -5,7 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
+#include <algorithm>
+#include <cmath>
 
 #include "core/estimators/synthetic_lines.h"
 #include "core/scene/visibility.h"

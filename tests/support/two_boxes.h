@@ -58,7 +58,6 @@ inline std::shared_ptr<SiteModel> TwoBoxes() {
   return m;
 }
 
-
 // Camera at (x, 1, z) with heading `yaw_deg` about world +y, looking along -z at 0.
 inline Rigid3 Pose(double x, double z, double yaw_deg) {
   Matrix3 level;
